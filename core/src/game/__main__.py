@@ -1,0 +1,5 @@
+"""``python -m game`` is the ``game`` command."""
+
+from .cli import main
+
+main()

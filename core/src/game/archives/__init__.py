@@ -1,0 +1,48 @@
+"""Multi-task archives: growing (Cluster-Elites variant), CVT and single-elite.
+
+All share one constructor, ``Archive(*, n_task, n_cell, dim, metric, fitness, seed=0, **options)``,
+and one interface: ``add(task, solution_id, fitness, size, behaviour) -> status (B,) int8``,
+``num_elites``, ``elites()``, ``stats()``, ``state()`` / ``load_state()``. :func:`distances` is the
+one distance definition everything uses.
+"""
+
+from .base import (
+    COSINE_ZERO,
+    FITNESS_RULES,
+    IMPROVED,
+    METRICS,
+    NEW_CELL,
+    PENDING,
+    REJECTED,
+    Archive,
+    ArchiveStats,
+    Elites,
+    distances,
+)
+from .cvt import CVTArchive
+from .growing import GrowingArchive
+from .single import SingleArchive
+
+ARCHIVES: dict[str, type[Archive]] = {
+    "growing": GrowingArchive,
+    "cvt": CVTArchive,
+    "single": SingleArchive,
+}
+
+__all__ = [
+    "ARCHIVES",
+    "COSINE_ZERO",
+    "FITNESS_RULES",
+    "IMPROVED",
+    "METRICS",
+    "NEW_CELL",
+    "PENDING",
+    "REJECTED",
+    "Archive",
+    "ArchiveStats",
+    "CVTArchive",
+    "Elites",
+    "GrowingArchive",
+    "SingleArchive",
+    "distances",
+]

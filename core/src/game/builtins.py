@@ -1,0 +1,46 @@
+"""The built-in components of game-core, registered as an ordinary default plugin.
+
+Every hook here is ``trylast``, so a user's plugin that registers the same name wins.
+"""
+
+from __future__ import annotations
+
+from .hookspecs import hookimpl
+
+
+@hookimpl(trylast=True)
+def register_archives(register):
+    """The growing (Cluster-Elites-like), CVT and single-elite archives."""
+    from .archives import CVTArchive, GrowingArchive, SingleArchive
+
+    register("growing", GrowingArchive, help="unstructured archive grown as in the paper (Alg. 3)")
+    register("cvt", CVTArchive, help="fixed centroids: k-means over a generation's first behaviours")
+    register("single", SingleArchive, help="one elite per task (quality-only, MT-ME)")
+
+
+@hookimpl(trylast=True)
+def register_executors(register):
+    """The serial and process-pool executors."""
+    from .executors import ProcessExecutor, SerialExecutor
+
+    register("serial", SerialExecutor, help="evaluate in this process (tests, debugging)")
+    register("process", ProcessExecutor, help="a pool of worker processes, one BLAS thread each")
+
+
+@hookimpl(trylast=True)
+def register_descriptors(register):
+    """Generic descriptors that work with any domain."""
+    from .descriptors import FeaturesDescriptor, PixelsDescriptor
+
+    register(
+        "features",
+        FeaturesDescriptor,
+        options={"names": "", "metric": "euclidean"},
+        help="concatenation of the evaluator's named features (comma-separated; '' for all)",
+    )
+    register(
+        "pixels",
+        PixelsDescriptor,
+        options={"frames": 5, "resolution": 16, "grayscale": False, "metric": "cosine"},
+        help="average-pooled frames from the domain's renderer, concatenated",
+    )

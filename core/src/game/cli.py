@@ -1,0 +1,193 @@
+"""The ``game`` command line (click): run, resume, plugins, show, and plugins' own commands.
+
+Every error a user can cause ends in one ``Error: ...`` line and exit code 2, before anything
+is written.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import click
+
+from . import __version__
+from .components import IncompatibleComponents
+from .config import ConfigError, RunConfig, build, load_file, parse_sets, resolve
+from .plugins import PluginError, plugin_manager, registry
+from .store import RunStore, StoreError
+
+USER_ERRORS = (ConfigError, PluginError, StoreError, IncompatibleComponents)
+
+
+def fail(message: str) -> None:
+    """Print one error line and exit with status 2."""
+    click.echo(f"Error: {message}", err=True)
+    raise SystemExit(2)
+
+
+@click.group()
+@click.version_option(__version__, prog_name="game")
+def cli() -> None:
+    """GAME: Generational Adversarial MAP-Elites, adversarial coevolutionary quality-diversity."""
+
+
+@cli.command()
+@click.option("--plugin", help="Domain to run (see `game plugins`).")
+@click.option("--descriptor", help="Behaviour descriptor (default: the domain's first).")
+@click.option("--search-space", "search_space", help="Swap the domain's search space.")
+@click.option("--variation", help="Swap the domain's variation operator.")
+@click.option("--renderer", help="Swap the domain's renderer.")
+@click.option("--preset", "presets", multiple=True,
+              help="Named configuration, repeatable: game-so, game-mo, no-bootstrap, "
+                   "diversity-only, quality-only, game-cvt, mtmb-me, me, random, or a domain's.")
+@click.option("--config", "config_file", type=click.Path(dir_okay=False),
+              help="TOML file of settings (same keys as --set).")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
+              help="Override a setting, repeatable: n_gen, n_task, n_cell, budget, n_init, "
+                   "bootstrap, fitness, archive, seed, ..., domain.X, descriptor.X.")
+@click.option("--seed", type=int, help="The run's seed.")
+@click.option("--out", type=click.Path(file_okay=False),
+              help="Run directory (default runs/PLUGIN-TIMESTAMP).")
+@click.option("--executor", default="process", show_default=True,
+              help="How duels are evaluated: serial, process, or a plugin's.")
+@click.option("--workers", type=click.IntRange(min=1),
+              help="Worker processes (default: one per core). Results do not depend on it.")
+@click.option("--resume", type=click.Path(file_okay=False),
+              help="Continue the run in this directory from its last checkpoint.")
+@click.option("--quiet", is_flag=True, help="No progress bars.")
+def run(plugin, descriptor, search_space, variation, renderer, presets, config_file, sets, seed,
+        out, executor, workers, resume, quiet) -> None:
+    """Run GAME on a domain, or resume a run."""
+    from .coevolution import Game
+
+    try:
+        registry().get("executors", executor)
+        if resume:
+            given = [plugin, descriptor, search_space, variation, renderer, config_file, seed, out]
+            if any(v is not None for v in given) or presets or sets:
+                fail("--resume continues a run with its stored settings; give only --resume, "
+                     "--executor, --workers and --quiet")
+            store = RunStore.open(resume)
+            stored = store.meta("config")
+            config = resolve(stored["plugin"], file=stored)
+            if store.meta_or("status", None) == "done":
+                click.echo(f"{resume}: the run is already complete")
+                return
+            comps = build(config)
+        else:
+            overrides: dict[str, Any] = {}
+            if seed is not None:
+                overrides["seed"] = seed
+            chosen = {"descriptor": descriptor, "search_space": search_space,
+                      "variation": variation, "renderer": renderer}
+            chosen = {k: v for k, v in chosen.items() if v is not None}
+            if chosen:
+                overrides["components"] = chosen
+            config = resolve(
+                plugin, presets,
+                load_file(config_file) if config_file else None,
+                parse_sets(sets), overrides,
+            )
+            comps = build(config)  # before anything is written: a bad descriptor fails here
+            out = out or os.path.join("runs", f"{config.plugin}-{time.strftime('%Y%m%d-%H%M%S')}")
+            store = RunStore.create(out, {"config": config.to_dict(),
+                                          "versions": _versions(config),
+                                          "created": time.strftime("%Y-%m-%dT%H:%M:%S")})
+        store.set_meta("executor", {"name": executor, "workers": workers})
+    except USER_ERRORS as exc:
+        fail(str(exc))
+    directory = Path(resume or out)
+    reporter = None if quiet else _rich_reporter(config)
+    game = Game(config, store, executor=executor, workers=workers, reporter=reporter,
+                comps=comps)
+    try:
+        if reporter is not None:
+            with reporter:
+                game.run()
+        else:
+            game.run()
+    except KeyboardInterrupt:
+        click.echo(f"\ninterrupted; continue with: game run --resume {directory}", err=True)
+        raise SystemExit(130) from None
+    finally:
+        store.close()
+    click.echo(f"run complete: {directory}")
+
+
+def _versions(config: RunConfig) -> dict[str, str]:
+    reg = registry()
+    used = {reg.get("domains", config.plugin).plugin}
+    for key, name in config.components.items():
+        if name is not None:
+            kind = "search_spaces" if key == "search_space" else key + "s"
+            used.add(reg.get(kind, name).plugin)
+    versions = {"game-core": __version__}
+    for info in reg.plugins:
+        if info.name in used:
+            versions[info.distribution] = info.version
+    return versions
+
+
+def _rich_reporter(config: RunConfig):
+    from .progress import RichReporter
+
+    return RichReporter(config.n_gen)
+
+
+@cli.command()
+def plugins() -> None:
+    """List the installed plugins and their components, as JSON."""
+    try:
+        reg = registry()
+    except PluginError as exc:
+        fail(str(exc))
+    data = [
+        {"name": p.name, "distribution": p.distribution, "version": p.version,
+         "components": p.components}
+        for p in reg.plugins
+    ]
+    click.echo(json.dumps(data, indent=2))
+
+
+@cli.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+def show(directory, as_json) -> None:
+    """Summarise a run: per generation its side, tasks, fitness, evaluations."""
+    from .summary import summarise
+
+    try:
+        store = RunStore.open(directory)
+    except StoreError as exc:
+        fail(str(exc))
+    try:
+        summary = summarise(store)
+    finally:
+        store.close()
+    if as_json:
+        click.echo(json.dumps(summary, indent=2))
+        return
+    from .summary import print_summary
+
+    print_summary(summary)
+
+
+_commands_added = False
+
+
+def main() -> None:
+    """Entry point of the ``game`` console script."""
+    global _commands_added
+    if not _commands_added:
+        try:
+            plugin_manager().hook.register_commands(cli=cli)
+        except PluginError as exc:
+            click.echo(f"Error: {exc}", err=True)
+            sys.exit(2)
+        _commands_added = True
+    cli()

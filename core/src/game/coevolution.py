@@ -1,0 +1,325 @@
+"""The GAME generation loop (Algorithm 1 of the paper), task selection, and tournaments.
+
+1. Generation 0: ``n_task`` random Blue solutions are the first tasks (step a).
+2. Generations 1..n_gen alternate sides, Red first (step b). Each runs MTMB-ME
+   (:mod:`game.search`) against the previous generation's tasks (steps c to g).
+3. Task selection (step h): the elites of all archives are aggregated, their behaviours
+   clustered by K-means (scikit-learn, seeded from the run seed; unit-normalised first for
+   the cosine metric) into ``n_task`` clusters, and the fittest elite of each cluster becomes a
+   task. Fittest means highest fitness, then (``fitness = mo``) smaller size, then lower
+   solution id. A solution already chosen is skipped. When a cluster comes out empty, or
+   holds only chosen solutions, the task set is filled back up to ``n_task`` from the best
+   remaining elites, and the log says so; only when there are fewer distinct elites than
+   ``n_task`` does the next generation run with fewer tasks (logged too).
+4. Tournament (step i): every new task against every previous task (``n_task²`` duels, not
+   counted in the budget), stored, and used to bootstrap the next generation.
+
+Every phase checkpoints into the run store, so ``game run --resume`` continues a killed run
+and ends with exactly the result of an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+import attrs
+import numpy as np
+
+from .config import Components, RunConfig, build
+from .executors import EvaluationJob
+from .model import BLUE, RED, Matchup, Outcome, Side, canonical_json, digest, other, to_jsonable
+from .plugins import registry
+from .search import INIT, KMEANS, GenerationSearch
+from .store import RunStore, blob
+
+#: Features longer than this (numbers per feature) are not stored with tournament duels.
+MAX_STORED_FEATURE = 256
+
+
+class Reporter:
+    """Receives progress; the CLI's shows Rich progress bars. The base class ignores it all."""
+
+    def start_search(self, generation: int, side: Side, budget: int, capacity: int,
+                     done: int) -> None:
+        """A generation's search starts (``done`` evaluations already made when resuming)."""
+
+    def update_search(self, evaluations: int, elites: int, invalid: int) -> None:
+        """After each batch of the search."""
+
+    def start_tournament(self, generation: int, total: int, done: int) -> None:
+        """A tournament of ``total`` duels starts."""
+
+    def update_tournament(self, done: int) -> None:
+        """After each batch of the tournament."""
+
+    def log(self, message: str) -> None:
+        """A line worth telling the user."""
+
+
+@attrs.define
+class Context:
+    """What every phase of a run shares."""
+
+    config: RunConfig
+    comps: Components
+    store: RunStore
+    executor: Any
+    reporter: Reporter
+    genomes: dict[int, Any] = attrs.field(factory=dict)
+    next_id: int = 0
+
+    def seed_sequence(self, generation: int, component: int) -> np.random.SeedSequence:
+        """The seed sequence of one component of one generation."""
+        return np.random.SeedSequence(self.config.seed, spawn_key=(generation, component))
+
+    def solution_row(self, sid: int, side: Side, generation: int, genome: Any,
+                     parents: Sequence[int]) -> tuple[Any, ...]:
+        """A ``solutions`` table row."""
+        space = self.comps.search_space
+        data = space.to_json(genome)
+        return (sid, side, generation, canonical_json(data), json.dumps(list(parents)),
+                float(space.size(genome)), digest(data))
+
+    def play(self, side: Side, candidates: Sequence[Any], opponents: Sequence[Any],
+             timings: dict[str, float]) -> tuple[list[Outcome], np.ndarray, np.ndarray]:
+        """Play ``candidates`` (of ``side``) against ``opponents``, pairwise.
+
+        Returns:
+            outcomes (n,), valid mask (n,) bool, and behaviours ``(n_valid, dim)`` float32
+            of the valid outcomes. Outcomes with a non-finite fitness or behaviour are
+            turned invalid with that reason.
+        """
+        space, descriptor = self.comps.search_space, self.comps.descriptor
+        seed = self.config.duel_seed
+        mine = [space.express(g, side) for g in candidates]
+        theirs = [space.express(g, other(side)) for g in opponents]
+        pairs = zip(mine, theirs, strict=True) if side == RED else zip(theirs, mine, strict=True)
+        matchups = [Matchup(r, b, seed) for r, b in pairs]
+        t0 = time.perf_counter()
+        outcomes = self.executor.map(matchups)
+        t1 = time.perf_counter()
+        timings["evaluate"] = timings.get("evaluate", 0.0) + t1 - t0
+        outcomes = [
+            o if not o.valid or np.isfinite([o.fitness_red, o.fitness_blue]).all()
+            else Outcome.invalid("non-finite fitness")
+            for o in outcomes
+        ]
+        valid = np.array([o.valid for o in outcomes], dtype=bool)
+        idx = np.flatnonzero(valid)
+        behaviours = np.zeros((0, descriptor.dim), dtype=np.float32)
+        if len(idx):
+            chosen = [outcomes[i] for i in idx]
+            frames = np.stack([o.frames for o in chosen]) if descriptor.n_frames else None
+            behaviours = np.asarray(descriptor.describe(chosen, frames), dtype=np.float32)
+            if behaviours.shape != (len(idx), descriptor.dim):
+                raise ValueError(
+                    f"descriptor returned behaviours of shape {behaviours.shape}, expected "
+                    f"{(len(idx), descriptor.dim)}"
+                )
+            finite = np.isfinite(behaviours).all(axis=1)
+            if not finite.all():
+                for i in idx[~finite]:
+                    outcomes[i] = Outcome.invalid("non-finite behaviour")
+                valid[idx[~finite]] = False
+                behaviours = behaviours[finite]
+        timings["describe"] = timings.get("describe", 0.0) + time.perf_counter() - t1
+        # frames are transient: drop them so they are not kept alive by the caller
+        outcomes = [attrs.evolve(o, frames=None) if o.frames is not None else o for o in outcomes]
+        return outcomes, valid, behaviours
+
+
+def select_tasks(elites: Any, n_task: int, metric: str, fitness: str,
+                 seed: int) -> tuple[list[int], list[str]]:
+    """Step h: K-means over the elites' behaviours, the fittest elite of each cluster.
+
+    Args:
+        elites: an archive's ``Elites`` (arrays ``solution_id``, ``fitness``, ``size``,
+            ``behaviour (N, dim)``).
+        n_task: how many tasks to select.
+        metric: "cosine" (behaviours are unit-normalised before clustering) or "euclidean".
+        fitness: the fitness mode ("mo" breaks fitness ties by smaller size).
+        seed: the K-means seed.
+
+    Returns:
+        The selected solution ids (distinct, at most ``n_task``) and log messages.
+    """
+    from sklearn.cluster import KMeans
+    from sklearn.exceptions import ConvergenceWarning
+
+    n = len(elites.solution_id)
+    messages: list[str] = []
+    if n == 0:
+        return [], ["no elites: no tasks could be selected"]
+    # fittest first: higher fitness, then (mo) smaller size, then lower solution id
+    size_key = elites.size if fitness == "mo" else np.zeros(n)
+    order = np.lexsort((elites.solution_id, size_key, -elites.fitness))
+    rank = np.empty(n, dtype=np.int64)
+    rank[order] = np.arange(n)
+    x = np.asarray(elites.behaviour, dtype=np.float64)
+    if metric == "cosine":
+        x = x / np.maximum(np.linalg.norm(x, axis=1, keepdims=True), 1e-12)
+    k = min(n_task, n)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        labels = KMeans(n_clusters=k, random_state=seed, n_init=1).fit_predict(x)
+    chosen: list[int] = []
+    taken: set[int] = set()
+    empty = 0
+    for cluster in range(k):
+        members = np.flatnonzero(labels == cluster)
+        members = members[np.argsort(rank[members])]
+        pick = next((int(elites.solution_id[m]) for m in members
+                     if int(elites.solution_id[m]) not in taken), None)
+        if pick is None:
+            empty += 1
+            continue
+        chosen.append(pick)
+        taken.add(pick)
+    if empty or len(chosen) < n_task:
+        before = len(chosen)
+        for m in order:
+            if len(chosen) >= n_task:
+                break
+            sid = int(elites.solution_id[m])
+            if sid not in taken:
+                chosen.append(sid)
+                taken.add(sid)
+        if empty:
+            messages.append(f"{empty} of {k} K-means clusters were empty or held only chosen "
+                            "solutions")
+        if len(chosen) > before:
+            messages.append(f"filled the task set with {len(chosen) - before} best remaining "
+                            "elites")
+        if len(chosen) < n_task:
+            messages.append(f"only {len(chosen)} distinct elites: the next generation has "
+                            f"{len(chosen)} tasks instead of {n_task}")
+    return chosen, messages
+
+
+def side_of(generation: int) -> Side:
+    """The side that evolves in ``generation`` (generation 0 holds the random Blue tasks)."""
+    return BLUE if generation % 2 == 0 else RED
+
+
+class Game:
+    """One GAME run over a run store: starts it, or resumes it where it stopped."""
+
+    def __init__(self, config: RunConfig, store: RunStore, *, executor: str = "process",
+                 workers: int | None = None, reporter: Reporter | None = None,
+                 comps: Components | None = None):
+        self.config = config
+        self.store = store
+        self.executor_name = executor
+        self.workers = workers
+        self.reporter = reporter or Reporter()
+        self.comps = comps or build(config)
+        self.factory = registry().get("executors", executor).factory
+
+    def run(self) -> None:
+        """Run every remaining phase of every generation."""
+        comps = self.comps
+        job = EvaluationJob(comps.evaluator, comps.renderer if comps.timesteps else None,
+                            comps.timesteps)
+        executor = self.factory(job=job, workers=self.workers)
+        try:
+            ctx = Context(self.config, comps, self.store, executor, self.reporter)
+            self._run(ctx)
+        finally:
+            executor.close()
+
+    def _load_genomes(self, ctx: Context, ids: Sequence[int]) -> None:
+        space = ctx.comps.search_space
+        missing = [i for i in ids if i not in ctx.genomes]
+        for sid, data in self.store.genomes(missing).items():
+            ctx.genomes[sid] = space.from_json(data)
+
+    def _run(self, ctx: Context) -> None:
+        cfg, store = self.config, self.store
+        rows = {r["generation"]: r for r in store.generation_rows()}
+        try:
+            ctx.next_id = store.meta("next_id")
+        except KeyError:
+            ctx.next_id = 0
+        if 0 not in rows:
+            rng = np.random.default_rng(ctx.seed_sequence(0, INIT))
+            space = ctx.comps.search_space
+            genomes = [space.sample(rng, BLUE) for _ in range(cfg.n_task)]
+            ids = list(range(cfg.n_task))
+            ctx.genomes.update(zip(ids, genomes, strict=True))
+            ctx.next_id = cfg.n_task
+            store.initial_tasks(
+                BLUE, [ctx.solution_row(i, BLUE, 0, g, ()) for i, g in zip(ids, genomes,
+                                                                            strict=True)],
+                ids, ctx.next_id,
+            )
+        for generation in range(1, cfg.n_gen + 1):
+            row = rows.get(generation)
+            if row is not None and row["phase"] == "done":
+                continue
+            side = side_of(generation)
+            previous = store.tasks(generation - 1)
+            # genomes every phase may need: tasks of the last two generations
+            self._load_genomes(ctx, previous)
+            if generation >= 2:
+                self._load_genomes(ctx, store.tasks(generation - 2))
+            if row is None or row["phase"] == "search":
+                if row is not None:  # resuming inside the search: its solutions so far
+                    space = ctx.comps.search_space
+                    for sid, data in store.generation_genomes(generation).items():
+                        ctx.genomes.setdefault(sid, space.from_json(data))
+                search = GenerationSearch(ctx, generation, side, previous)
+                elites = search.run()
+                seed = int(ctx.seed_sequence(generation, KMEANS).generate_state(1)[0])
+                tasks, messages = select_tasks(elites, cfg.n_task, ctx.comps.descriptor.metric,
+                                               cfg.fitness, seed)
+                search.finish(elites, tasks, messages)
+            self._tournament(ctx, generation, side, store.tasks(generation), previous)
+            # keep only what later generations can need
+            keep = set(store.tasks(generation)) | set(previous)
+            ctx.genomes = {k: v for k, v in ctx.genomes.items() if k in keep}
+        store.set_meta("status", "done")
+
+    def _tournament(self, ctx: Context, generation: int, side: Side, new: list[int],
+                    previous: list[int]) -> None:
+        """Step i: every new task (of ``side``) against every previous task, stored in batches."""
+        store = self.store
+        self._load_genomes(ctx, new)
+        pairs = [(i, j) for i in new for j in previous]
+        done = store.tournament_count(generation)
+        self.reporter.start_tournament(generation, len(pairs), done)
+        timings: dict[str, float] = {}
+        chunk = max(ctx.config.batch_size, 4 * getattr(ctx.executor, "workers", 1))
+        t_start = time.perf_counter()
+        for start in range(done, len(pairs), chunk):
+            batch = pairs[start : start + chunk]
+            outcomes, valid, behaviours = ctx.play(
+                side, [ctx.genomes[i] for i, _ in batch], [ctx.genomes[j] for _, j in batch],
+                timings,
+            )
+            rows = []
+            k = 0
+            for n, ((mine, theirs), o) in enumerate(zip(batch, outcomes, strict=True)):
+                red, blue = (mine, theirs) if side == RED else (theirs, mine)
+                behaviour = None
+                if valid[n]:
+                    behaviour = blob(behaviours[k])
+                    k += 1
+                rows.append((start + n, red, blue, float(o.fitness_red), float(o.fitness_blue),
+                             int(o.valid), o.reason, _features_json(o.features), behaviour))
+            store.add_duels(generation, rows)
+            self.reporter.update_tournament(start + len(batch))
+        timings["tournament"] = time.perf_counter() - t_start
+        store.finish_generation(generation, {f"tournament_{k}" if k != "tournament" else k:
+                                             round(v, 6) for k, v in timings.items()})
+
+
+def _features_json(features: Any) -> str:
+    small = {}
+    for key, value in features.items():
+        if np.size(value) <= MAX_STORED_FEATURE:
+            small[key] = to_jsonable(value)
+    return json.dumps(small, sort_keys=True)

@@ -1,0 +1,197 @@
+"""The contracts of the components a plugin registers, and the check that they fit together.
+
+A domain plugin subclasses these (or writes classes with the same attributes): a
+:class:`SearchSpace`, a :class:`Variation`, an :class:`Evaluator`, optionally a
+:class:`Renderer`, and one or more :class:`Descriptor`. Every factory is called with the
+validated options of its namespace as keyword arguments (``domain.*`` for domain components,
+``descriptor.*`` for the descriptor), so a factory is usually the class itself.
+
+Compatibility is declared by tags and checked by :func:`check_compatible` before a run writes
+anything:
+
+- a variation works on an ``encoding`` (the search space's);
+- an evaluator plays a ``phenotype`` (what the search space's ``express`` returns);
+- a renderer reads a ``trajectory`` kind (what the evaluator's outcomes carry);
+- a descriptor needs named ``features`` (declared by the evaluator with their lengths) and/or
+  ``n_frames`` frames (which need a renderer).
+
+Batch semantics: evaluators and descriptors always take and return batches.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .model import Matchup, Outcome, Side
+
+
+class IncompatibleComponents(ValueError):
+    """Raised when the chosen components of a run do not fit together."""
+
+
+class SearchSpace:
+    """A genome encoding for both sides of a domain.
+
+    Attributes:
+        encoding: tag of the genome kind; variations declare the encoding they work on.
+        phenotype: tag of what :meth:`express` returns; evaluators declare the one they play.
+    """
+
+    encoding: ClassVar[str] = ""
+    phenotype: ClassVar[str] = ""
+
+    def sample(self, rng: np.random.Generator, side: Side) -> Any:
+        """A random valid genome for ``side``."""
+        raise NotImplementedError
+
+    def validate(self, genome: Any, side: Side) -> str | None:
+        """``None`` when ``genome`` is a valid genome of ``side``, else the reason it is not."""
+        raise NotImplementedError
+
+    def to_json(self, genome: Any) -> Any:
+        """The genome as JSON-compatible data (lists, dicts, numbers, strings)."""
+        raise NotImplementedError
+
+    def from_json(self, data: Any) -> Any:
+        """The genome back from :meth:`to_json`'s data."""
+        raise NotImplementedError
+
+    def size(self, genome: Any) -> float:
+        """The solution size (GAME-MO prefers smaller solutions at equal fitness)."""
+        raise NotImplementedError
+
+    def express(self, genome: Any, side: Side) -> Any:
+        """The phenotype the evaluator plays; the genome itself for direct encodings."""
+        return genome
+
+
+class Variation:
+    """A variation operator: makes a child genome from parent genomes.
+
+    Attributes:
+        encoding: the search-space encoding it works on.
+        n_parents: how many elites the core draws as parents (the paper uses two).
+    """
+
+    encoding: ClassVar[str] = ""
+    n_parents: ClassVar[int] = 2
+
+    def vary(
+        self, parents: Sequence[Any], rng: np.random.Generator, side: Side, space: SearchSpace
+    ) -> Any:
+        """A valid child genome of ``side`` made from ``parents``."""
+        raise NotImplementedError
+
+
+class Evaluator:
+    """The game: plays batches of duels.
+
+    Attributes:
+        phenotype: the phenotype kind it plays.
+        features: name -> length of the 1-D float features every valid outcome carries.
+        trajectory: the kind of ``Outcome.trajectory`` it produces ("" for none).
+        n_steps: the duel's number of timesteps (frames are taken at steps 1..n_steps).
+    """
+
+    phenotype: ClassVar[str] = ""
+    features: Mapping[str, int] = {}
+    trajectory: ClassVar[str] = ""
+    n_steps: int = 1
+
+    def evaluate(self, matchups: Sequence[Matchup]) -> list[Outcome]:
+        """One outcome per matchup, in order; never raises for a bad duel (invalid outcome)."""
+        raise NotImplementedError
+
+
+class Renderer:
+    """Turns an outcome's trajectory into RGB frames.
+
+    Attributes:
+        trajectory: the trajectory kind it reads.
+        frame_shape: ``(H, W, 3)`` of the frames it returns.
+    """
+
+    trajectory: ClassVar[str] = ""
+    frame_shape: tuple[int, int, int] = (224, 224, 3)
+
+    def render(self, outcome: Outcome, timesteps: Sequence[int]) -> np.ndarray:
+        """``(len(timesteps), H, W, 3)`` uint8 frames of the duel at ``timesteps`` (1-based)."""
+        raise NotImplementedError
+
+
+class Descriptor:
+    """Turns a batch of outcomes (and their frames) into behaviours.
+
+    Attributes:
+        dim: the behaviour dimension (may be set in :meth:`bind`).
+        metric: "cosine" or "euclidean".
+        needs: names of evaluator features it reads.
+        n_frames: number of frames per duel it reads (0: none).
+    """
+
+    dim: int = 0
+    metric: str = "euclidean"
+    needs: frozenset[str] = frozenset()
+    n_frames: int = 0
+
+    def bind(self, evaluator: Evaluator, renderer: Renderer | None) -> None:
+        """Called once before use with the run's evaluator and renderer (to size ``dim``)."""
+
+    def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
+        """``(batch, dim)`` float32 behaviours; ``frames`` is ``(batch, n_frames, H, W, 3)``."""
+        raise NotImplementedError
+
+
+def frame_timesteps(n_steps: int, n_frames: int) -> list[int]:
+    """``n_frames`` timesteps evenly spaced over ``1..n_steps``, ending at the last step.
+
+    >>> frame_timesteps(100, 4)
+    [25, 50, 75, 100]
+    """
+    if n_frames <= 0:
+        return []
+    return [max(1, round(n_steps * (i + 1) / n_frames)) for i in range(n_frames)]
+
+
+def check_compatible(
+    space: SearchSpace,
+    variation: Variation,
+    evaluator: Evaluator,
+    renderer: Renderer | None,
+    descriptor: Descriptor,
+    names: Mapping[str, str],
+) -> None:
+    """Raise :class:`IncompatibleComponents` (one line) when the components do not fit.
+
+    ``names`` maps each kind ("search_space", ...) to the chosen component's name, for the
+    message.
+    """
+    if variation.encoding != space.encoding:
+        raise IncompatibleComponents(
+            f"variation {names['variation']!r} works on encoding {variation.encoding!r}, but "
+            f"search space {names['search_space']!r} has encoding {space.encoding!r}"
+        )
+    if evaluator.phenotype != space.phenotype:
+        raise IncompatibleComponents(
+            f"evaluator {names['evaluator']!r} plays phenotype {evaluator.phenotype!r}, but "
+            f"search space {names['search_space']!r} expresses {space.phenotype!r}"
+        )
+    if renderer is not None and renderer.trajectory != evaluator.trajectory:
+        raise IncompatibleComponents(
+            f"renderer {names['renderer']!r} reads trajectories {renderer.trajectory!r}, but "
+            f"evaluator {names['evaluator']!r} produces {evaluator.trajectory!r}"
+        )
+    missing = sorted(set(descriptor.needs) - set(evaluator.features))
+    if missing:
+        raise IncompatibleComponents(
+            f"descriptor {names['descriptor']!r} needs features {missing}, but evaluator "
+            f"{names['evaluator']!r} provides {sorted(evaluator.features)}"
+        )
+    if descriptor.n_frames and renderer is None:
+        raise IncompatibleComponents(
+            f"descriptor {names['descriptor']!r} needs {descriptor.n_frames} frames, but the "
+            "domain has no renderer"
+        )

@@ -1,0 +1,330 @@
+"""Run configuration: defaults, presets, TOML files, ``--set`` overrides, validation, and the
+construction of a run's components from it.
+
+Precedence, lowest first: core defaults, the domain's recommended ``config``, presets in the
+order given (core variants or the domain's own), the ``--config`` file, ``--set`` overrides,
+then the explicit CLI flags (``--seed``, ``--descriptor``, ...). Keys use the paper's names;
+domain options live under ``domain.``, descriptor options under ``descriptor.``, and the
+choice of components under ``components.`` (``--descriptor NAME`` is
+``components.descriptor=NAME``).
+
+Every problem a user can cause raises :class:`ConfigError` with one line naming the problem
+and the valid choices.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import attrs
+
+from .components import check_compatible, frame_timesteps
+from .plugins import PluginError, registry
+
+CORE_DEFAULTS: dict[str, Any] = {
+    "n_gen": 10,  # generations after the initial random Blue tasks
+    "n_task": 50,  # tasks (opponents) per generation
+    "n_cell": 20,  # cells per task's archive
+    "budget": 20000,  # new evaluations per generation (bootstrap and tournament excluded)
+    "n_init": 100,  # random candidates while the multi-task archive holds fewer elites
+    "bootstrap": True,  # seed each generation's archives with the previous tournament
+    "fitness": "so",  # so | mo (fitness, then smaller size) | diversity (never on fitness)
+    "archive": "growing",  # a registered archive: growing | cvt | single
+    "seed": 0,  # the run's seed, split per generation and component
+    "eval_seed": -1,  # the seed every duel is played with; -1: derived from seed
+    "batch_size": 64,  # candidates made from the same archive state and evaluated together
+    "checkpoint_every": 1000,  # evaluations between checkpoints inside a generation
+    "store_all": False,  # also store candidates that entered no archive
+}
+FITNESS_MODES = ("so", "mo", "diversity")
+COMPONENT_KEYS = ("search_space", "variation", "evaluator", "renderer", "descriptor")
+TABLES = ("domain", "descriptor", "components")
+
+#: The paper's variants, each only configuration (DESIGN.md section 1).
+PRESETS: dict[str, dict[str, Any]] = {
+    "game-so": {"fitness": "so"},
+    "game-mo": {"fitness": "mo"},
+    "no-bootstrap": {"bootstrap": False},
+    "diversity-only": {"fitness": "diversity"},
+    "quality-only": {"archive": "single"},
+    "game-cvt": {"archive": "cvt"},
+    "mtmb-me": {"n_gen": 1},  # one generation against random opponents
+    "me": {"n_gen": 1, "n_task": 1},  # one generation, one task
+    # n_init above any archive's capacity: the archive never holds n_init elites
+    "random": {"n_init": 2**31 - 1},
+}
+POSITIVE = ("n_gen", "n_task", "n_cell", "batch_size", "checkpoint_every")
+NON_NEGATIVE = ("budget", "n_init")
+
+
+class ConfigError(ValueError):
+    """A configuration problem the user can fix; the message is one line."""
+
+
+@attrs.frozen
+class RunConfig:
+    """A validated run configuration (what the run store keeps and ``--resume`` reuses)."""
+
+    plugin: str
+    core: Mapping[str, Any]
+    components: Mapping[str, str | None]
+    domain: Mapping[str, Any]
+    descriptor: Mapping[str, Any]
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self.core[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    @property
+    def duel_seed(self) -> int:
+        """The seed every duel of the run is played with."""
+        return self.core["seed"] if self.core["eval_seed"] < 0 else self.core["eval_seed"]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Nested plain data, the shape of a ``--config`` TOML file."""
+        return {
+            "plugin": self.plugin,
+            **self.core,
+            "components": dict(self.components),
+            "domain": dict(self.domain),
+            "descriptor": dict(self.descriptor),
+        }
+
+
+def parse_value(text: str) -> Any:
+    """A ``--set`` value: a TOML literal (``3``, ``true``, ``"a"``, ``[1, 2]``) or a bare string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_sets(items: Iterable[str]) -> dict[str, Any]:
+    """``["a=1", "domain.x=2"]`` -> nested ``{"a": 1, "domain": {"x": 2}}``."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ConfigError(f"--set expects key=value, got {item!r}")
+        _assign(out, key, parse_value(value.strip()))
+    return out
+
+
+def _assign(out: dict[str, Any], key: str, value: Any) -> None:
+    table, dot, rest = key.partition(".")
+    if dot:
+        if table not in TABLES:
+            raise ConfigError(f"unknown config key {key!r}; tables are: {', '.join(TABLES)}")
+        out.setdefault(table, {})[rest] = value
+    else:
+        out[key] = value
+
+
+def load_file(path: str) -> dict[str, Any]:
+    """A TOML config file as a dict; one-line error when it cannot be read."""
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file {path}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config file {path} is not valid TOML: {exc}") from None
+
+
+def _merge(base: dict[str, Any], layer: Mapping[str, Any]) -> None:
+    for key, value in layer.items():
+        if key in TABLES:
+            if not isinstance(value, Mapping):
+                raise ConfigError(f"config key {key!r} must be a table")
+            base.setdefault(key, {}).update(value)
+        else:
+            base[key] = value
+
+
+def _typed(key: str, value: Any, default: Any) -> Any:
+    """``value`` checked against the type of ``default`` (ints are accepted for floats)."""
+    if default is None:
+        return value
+    kind = type(default)
+    if kind is bool:
+        ok = isinstance(value, bool)
+    elif kind is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif kind is float:
+        ok = isinstance(value, int | float) and not isinstance(value, bool)
+        value = float(value) if ok else value
+    else:
+        ok = isinstance(value, kind)
+    if not ok:
+        raise ConfigError(
+            f"config key {key!r} must be of type {kind.__name__}, got {value!r}"
+        )
+    return value
+
+
+def resolve(
+    plugin: str | None,
+    presets: Iterable[str] = (),
+    file: Mapping[str, Any] | None = None,
+    sets: Mapping[str, Any] | None = None,
+    overrides: Mapping[str, Any] | None = None,
+) -> RunConfig:
+    """Merge the configuration layers and validate them against the loaded plugins.
+
+    Args:
+        plugin: the domain name (``--plugin``); may come from the file instead.
+        presets: preset names, applied in order.
+        file: a parsed ``--config`` file.
+        sets: parsed ``--set`` overrides.
+        overrides: explicit flags, same shape (``{"seed": 3, "components": {...}}``).
+    """
+    file = dict(file or {})
+    plugin = plugin or file.pop("plugin", None)
+    file.pop("plugin", None)
+    reg = registry()
+    if not plugin:
+        raise ConfigError(f"no plugin given; choose from: {', '.join(reg.names('domains'))}")
+    try:
+        domain = reg.get("domains", plugin)
+    except PluginError as exc:
+        raise ConfigError(str(exc)) from None
+
+    merged: dict[str, Any] = dict(CORE_DEFAULTS)
+    _merge(merged, domain.config)
+    for name in presets:
+        if name in PRESETS:
+            _merge(merged, PRESETS[name])
+        elif name in domain.presets:
+            _merge(merged, domain.presets[name])
+        else:
+            choices = ", ".join(sorted({*PRESETS, *domain.presets}))
+            raise ConfigError(f"unknown preset {name!r}; choose from: {choices}")
+    for layer in (file, sets or {}, overrides or {}):
+        _merge(merged, layer)
+
+    components = {
+        "search_space": domain.search_space,
+        "variation": domain.variation,
+        "evaluator": domain.evaluator,
+        "renderer": domain.renderer,
+        "descriptor": domain.descriptors[0] if domain.descriptors else None,
+    }
+    for key, value in merged.pop("components", {}).items():
+        if key not in COMPONENT_KEYS:
+            raise ConfigError(
+                f"unknown config key 'components.{key}'; choose from: {', '.join(COMPONENT_KEYS)}"
+            )
+        components[key] = value
+    for key, name in components.items():
+        if name is None and key in ("renderer",):
+            continue
+        if not isinstance(name, str):
+            raise ConfigError(f"components.{key} must be a component name, got {name!r}")
+        try:
+            reg.get(key + "s" if key != "search_space" else "search_spaces", name)
+        except PluginError as exc:
+            raise ConfigError(str(exc)) from None
+
+    domain_given = merged.pop("domain", {})
+    descriptor_given = merged.pop("descriptor", {})
+    core: dict[str, Any] = {}
+    for key, value in merged.items():
+        if key not in CORE_DEFAULTS:
+            raise ConfigError(
+                f"unknown config key {key!r}; choose from: {', '.join(sorted(CORE_DEFAULTS))}, "
+                "or domain.*, descriptor.*, components.*"
+            )
+        core[key] = _typed(key, value, CORE_DEFAULTS[key])
+    for key in POSITIVE:
+        if core[key] < 1:
+            raise ConfigError(f"config key {key!r} must be at least 1, got {core[key]}")
+    for key in NON_NEGATIVE:
+        if core[key] < 0:
+            raise ConfigError(f"config key {key!r} must not be negative, got {core[key]}")
+    if core["fitness"] not in FITNESS_MODES:
+        raise ConfigError(
+            f"unknown fitness {core['fitness']!r}; choose from: {', '.join(FITNESS_MODES)}"
+        )
+    try:
+        reg.get("archives", core["archive"])
+    except PluginError as exc:
+        raise ConfigError(str(exc)) from None
+
+    # domain.* options: the domain's own and those of its chosen components
+    domain_defaults: dict[str, Any] = {}
+    for key in ("search_space", "variation", "evaluator", "renderer"):
+        if components[key] is not None:
+            kind = "search_spaces" if key == "search_space" else key + "s"
+            domain_defaults.update(reg.get(kind, components[key]).options)
+    for key, value in domain.options.items():
+        if key not in domain_defaults:
+            raise ConfigError(
+                f"domain {plugin!r} sets option {key!r} that none of its components declares"
+            )
+        domain_defaults[key] = value
+    descriptor_defaults = dict(reg.get("descriptors", components["descriptor"]).options)
+    return RunConfig(
+        plugin=plugin,
+        core=core,
+        components=components,
+        domain=_options("domain", domain_defaults, domain_given),
+        descriptor=_options("descriptor", descriptor_defaults, descriptor_given),
+    )
+
+
+def _options(table: str, defaults: Mapping[str, Any], given: Mapping[str, Any]) -> dict[str, Any]:
+    out = dict(defaults)
+    for key, value in given.items():
+        if key not in defaults:
+            choices = ", ".join(f"{table}.{k}" for k in sorted(defaults)) or "none"
+            raise ConfigError(f"unknown config key '{table}.{key}'; choose from: {choices}")
+        out[key] = _typed(f"{table}.{key}", value, defaults[key])
+    return out
+
+
+@attrs.define
+class Components:
+    """The instantiated components of a run."""
+
+    search_space: Any
+    variation: Any
+    evaluator: Any
+    renderer: Any
+    descriptor: Any
+    archive_factory: Any
+    timesteps: tuple[int, ...]
+
+
+def build(config: RunConfig) -> Components:
+    """Instantiate the run's components and check that they fit together (one-line errors)."""
+    reg = registry()
+    made: dict[str, Any] = {}
+    for key in COMPONENT_KEYS:
+        name = config.components[key]
+        if name is None:
+            made[key] = None
+            continue
+        kind = "search_spaces" if key == "search_space" else key + "s"
+        component = reg.get(kind, name)
+        table = config.descriptor if key == "descriptor" else config.domain
+        options = {k: v for k, v in table.items() if k in component.options}
+        try:
+            made[key] = component.factory(**options)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"{key.replace('_', ' ')} {name!r}: {exc}") from None
+    try:
+        check_compatible(
+            made["search_space"], made["variation"], made["evaluator"], made["renderer"],
+            made["descriptor"], {k: str(v) for k, v in config.components.items()},
+        )
+        made["descriptor"].bind(made["evaluator"], made["renderer"])
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    archive = reg.get("archives", config.core["archive"]).factory
+    timesteps = tuple(frame_timesteps(made["evaluator"].n_steps, made["descriptor"].n_frames))
+    return Components(archive_factory=archive, timesteps=timesteps, **made)

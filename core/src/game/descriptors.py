@@ -1,0 +1,86 @@
+"""Generic descriptors: an evaluator's features, or downsampled frames from its renderer.
+
+Domain-specific descriptors live in the domain plugins; vision embedding models in game-clip.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .components import Descriptor, Evaluator, Renderer
+from .model import Outcome
+
+METRICS = ("cosine", "euclidean")
+
+
+def _check_metric(metric: str) -> str:
+    if metric not in METRICS:
+        raise ValueError(f"unknown metric {metric!r}; choose from: {', '.join(METRICS)}")
+    return metric
+
+
+class FeaturesDescriptor(Descriptor):
+    """The concatenation of named evaluator features (all declared ones when ``names`` is '')."""
+
+    def __init__(self, names: str = "", metric: str = "euclidean"):
+        self.metric = _check_metric(metric)
+        self._names = [n.strip() for n in names.split(",") if n.strip()]
+        self.needs = frozenset(self._names)
+
+    def bind(self, evaluator: Evaluator, renderer: Renderer | None) -> None:
+        """Take all declared features when none were named, and size ``dim``."""
+        if not self._names:
+            self._names = sorted(evaluator.features)
+            self.needs = frozenset(self._names)
+        self.dim = sum(int(evaluator.features.get(n, 0)) for n in self._names)
+
+    def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
+        """``(batch, dim)`` float32: the features of each outcome, concatenated."""
+        rows = [
+            np.concatenate([np.ravel(np.asarray(o.features[n], dtype=np.float32)) for n in self._names])
+            for o in outcomes
+        ]
+        return np.stack(rows).astype(np.float32) if rows else np.zeros((0, self.dim), np.float32)
+
+
+class PixelsDescriptor(Descriptor):
+    """Frames average-pooled to ``resolution``², scaled to [0, 1], flattened, concatenated.
+
+    A cheap, domain-agnostic stand-in for a vision embedding model: it needs no weights, so it
+    works everywhere, but it compares pixels, not what they depict.
+    """
+
+    def __init__(self, frames: int = 5, resolution: int = 16, grayscale: bool = False,
+                 metric: str = "cosine"):
+        if frames < 1 or resolution < 1:
+            raise ValueError("descriptor.frames and descriptor.resolution must be >= 1")
+        self.metric = _check_metric(metric)
+        self.n_frames = frames
+        self.resolution = resolution
+        self.grayscale = grayscale
+        self.dim = frames * resolution * resolution * (1 if grayscale else 3)
+
+    def bind(self, evaluator: Evaluator, renderer: Renderer | None) -> None:
+        """Check the renderer's frames can be pooled to the resolution."""
+        if renderer is not None:
+            h, w = renderer.frame_shape[:2]
+            if h < self.resolution or w < self.resolution:
+                raise ValueError(
+                    f"descriptor.resolution {self.resolution} exceeds the frame size {h}x{w}"
+                )
+
+    def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
+        """``(batch, dim)`` float32 from ``frames`` ``(batch, n_frames, H, W, 3)`` uint8."""
+        if frames is None:
+            raise ValueError("the pixels descriptor needs frames")
+        b, f, h, w, c = frames.shape
+        r = self.resolution
+        # crop to a multiple of r, then average r x r blocks
+        hh, ww = (h // r) * r, (w // r) * r
+        x = frames[:, :, :hh, :ww].astype(np.float32)
+        x = x.reshape(b, f, r, hh // r, r, ww // r, c).mean(axis=(3, 5)) / 255.0
+        if self.grayscale:
+            x = x.mean(axis=-1)
+        return x.reshape(b, -1).astype(np.float32)

@@ -1,0 +1,61 @@
+"""Rich progress bars for ``game run``: generation, evaluations, archive fill, invalid count."""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from .coevolution import Reporter
+
+
+class RichReporter(Reporter):
+    """Shows the run's progress on stderr; use as a context manager."""
+
+    def __init__(self, n_gen: int):
+        self.console = Console(stderr=True)
+        self.progress = Progress(
+            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("{task.fields[info]}"), TimeElapsedColumn(), console=self.console,
+        )
+        self.gen_task = self.progress.add_task("generations", total=n_gen, info="")
+        self.work = None
+        self.capacity = 1
+
+    def __enter__(self) -> RichReporter:
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.stop()
+
+    def _reset(self, description: str, total: int, done: int, info: str) -> None:
+        if self.work is not None:
+            self.progress.remove_task(self.work)
+        self.work = self.progress.add_task(description, total=total, completed=done, info=info)
+
+    def start_search(self, generation, side, budget, capacity, done):
+        """A generation's search starts."""
+        self.progress.update(self.gen_task, completed=generation - 1,
+                             info=f"gen {generation} ({side})")
+        self.capacity = max(1, capacity)
+        self._reset(f"gen {generation} {side} evaluations", budget, done, "")
+
+    def update_search(self, evaluations, elites, invalid):
+        """After each batch."""
+        fill = 100.0 * elites / self.capacity
+        self.progress.update(self.work, completed=evaluations,
+                             info=f"archive {fill:5.1f}% full, {invalid} invalid")
+
+    def start_tournament(self, generation, total, done):
+        """A tournament starts."""
+        self._reset(f"gen {generation} tournament", total, done, "")
+
+    def update_tournament(self, done):
+        """After each tournament batch."""
+        self.progress.update(self.work, completed=done)
+        if done >= self.progress.tasks[-1].total:
+            self.progress.advance(self.gen_task)
+
+    def log(self, message):
+        """Print a line above the bars."""
+        self.progress.console.print(message)

@@ -1,0 +1,247 @@
+"""MTMB-ME: one generation of GAME (Algorithm 2 of the paper, steps c to g).
+
+One side evolves against a fixed set of tasks (solutions of the other side). Each task owns an
+archive in one multi-task archive. The generation:
+
+1. makes the archives; bootstraps them with the previous tournament's duels (step d): the
+   previous tasks of this side are inserted, with that duel's fitness and behaviour, into the
+   archive of the opponent they met (unless ``bootstrap = false``); no budget is spent;
+2. spends ``budget`` new evaluations (steps e to g): for each candidate a task is drawn
+   uniformly; while the whole multi-task archive holds fewer than ``n_init`` elites the
+   candidate is a random solution, else the variation of ``n_parents`` (two) elites drawn
+   uniformly from all elites of all archives; it is evaluated against its task and inserted
+   into that task's archive. Invalid outcomes count against the budget, are counted and
+   reported, and are never inserted.
+
+Batching (a departure made for parallel evaluation): candidates are made ``batch_size`` at a
+time from the archive state at the start of the batch, evaluated together, then inserted in
+order. ``batch_size = 1`` is the paper's strictly sequential loop. Results depend on
+``batch_size`` but never on the executor or the number of workers.
+
+Randomness: one ``numpy`` Generator per generation from ``SeedSequence(seed,
+spawn_key=(generation, SEARCH))`` draws tasks, random solutions, parents and variations, in
+a fixed order; its state is part of every checkpoint, so a resumed generation continues the
+same stream.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections import Counter
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .model import Side
+
+if TYPE_CHECKING:
+    from .coevolution import Context
+
+# spawn-key components of SeedSequence(seed, spawn_key=(generation, component))
+INIT, SEARCH, ARCHIVE, KMEANS = 0, 1, 2, 3
+
+
+class GenerationSearch:
+    """Runs (or resumes) the search phase of one generation and returns its elites."""
+
+    def __init__(self, ctx: Context, generation: int, side: Side, task_ids: list[int]):
+        self.ctx = ctx
+        self.generation = generation
+        self.side = side
+        self.task_ids = task_ids
+        cfg = ctx.config
+        comps = ctx.comps
+        self.archive = comps.archive_factory(
+            n_task=len(task_ids),
+            n_cell=cfg.n_cell,
+            dim=comps.descriptor.dim,
+            metric=comps.descriptor.metric,
+            fitness=cfg.fitness,
+            seed=int(ctx.seed_sequence(generation, ARCHIVE).generate_state(1)[0]),
+        )
+        self.pending: list[tuple[Any, ...]] = []
+        self.pending_evals: list[tuple[Any, ...]] = []
+
+    # -- state -----------------------------------------------------------------------------
+
+    def _state(self) -> dict[str, Any]:
+        return {
+            "archive": self.archive.state(),
+            "rng": self.rng.bit_generator.state,
+            **self.counters,
+        }
+
+    def _checkpoint(self) -> None:
+        t0 = time.perf_counter()
+        self.ctx.store.checkpoint(self.generation, self._state(), self.pending, self.pending_evals)
+        self.pending, self.pending_evals = [], []
+        self.last_checkpoint = self.counters["evaluations"]
+        self.counters["timings"]["checkpoint"] += time.perf_counter() - t0
+
+    def _start(self) -> None:
+        ctx = self.ctx
+        state = ctx.store.load_checkpoint(self.generation)
+        self.rng = np.random.default_rng(ctx.seed_sequence(self.generation, SEARCH))
+        if state is not None:
+            self.archive.load_state(state["archive"])
+            self.rng.bit_generator.state = state["rng"]
+            self.counters = {k: v for k, v in state.items() if k not in ("archive", "rng")}
+            ctx.reporter.log(
+                f"generation {self.generation}: resumed at {self.counters['evaluations']} "
+                "evaluations"
+            )
+        else:
+            self.counters = {
+                "evaluations": 0,
+                "invalid": 0,
+                "invalid_reasons": {},
+                "bootstrap": 0,
+                "next_id": ctx.next_id,
+                "timings": {k: 0.0 for k in ("evaluate", "describe", "archive", "variation",
+                                             "checkpoint", "search")},
+            }
+            self._bootstrap()
+            ctx.store.begin_generation(self.generation, self.side, self._state())
+            self.pending = []
+        self.last_checkpoint = self.counters["evaluations"]
+
+    def _bootstrap(self) -> None:
+        """Step d: insert the previous tasks of this side with the previous tournament's duels."""
+        ctx = self.ctx
+        if not ctx.config.bootstrap or self.generation < 2:
+            return
+        where = {sid: i for i, sid in enumerate(self.task_ids)}
+        mine = "red_id" if self.side == "red" else "blue_id"
+        theirs = "blue_id" if self.side == "red" else "red_id"
+        rows = [
+            d for d in ctx.store.duels(self.generation - 1)
+            if d["valid"] and d["behaviour"] is not None and d[theirs] in where
+        ]
+        if not rows:
+            return
+        space = ctx.comps.search_space
+        fit_key = "fitness_red" if self.side == "red" else "fitness_blue"
+        status = self.archive.add(
+            np.array([where[d[theirs]] for d in rows]),
+            np.array([d[mine] for d in rows], dtype=np.int64),
+            np.array([d[fit_key] for d in rows], dtype=np.float64),
+            np.array([space.size(ctx.genomes[d[mine]]) for d in rows], dtype=np.float64),
+            np.stack([d["behaviour"] for d in rows]),
+        )
+        self.counters["bootstrap"] = int(np.count_nonzero(status))
+
+    # -- the loop --------------------------------------------------------------------------
+
+    def run(self) -> Any:
+        """Spend the remaining budget (checkpointing) and return the archive's final elites."""
+        ctx = self.ctx
+        cfg = ctx.config
+        self._start()
+        space, variation = ctx.comps.search_space, ctx.comps.variation
+        timings = self.counters["timings"]
+        tasks = [ctx.genomes[t] for t in self.task_ids]
+        n_task = len(tasks)
+        ctx.reporter.start_search(self.generation, self.side, cfg.budget,
+                                  n_task * cfg.n_cell, self.counters["evaluations"])
+        start = time.perf_counter()
+        while self.counters["evaluations"] < cfg.budget:
+            t0 = time.perf_counter()
+            b = min(cfg.batch_size, cfg.budget - self.counters["evaluations"])
+            task_idx = self.rng.integers(n_task, size=b)
+            if self.archive.num_elites < cfg.n_init:
+                genomes = [space.sample(self.rng, self.side) for _ in range(b)]
+                parents: list[tuple[int, ...]] = [()] * b
+            else:
+                ids = self.archive.elite_ids()
+                picks = self.rng.integers(len(ids), size=(b, variation.n_parents))
+                parents = [tuple(int(ids[p]) for p in row) for row in picks]
+                genomes = [
+                    variation.vary([ctx.genomes[p] for p in ps], self.rng, self.side, space)
+                    for ps in parents
+                ]
+            first = self.counters["next_id"]
+            sids = np.arange(first, first + b, dtype=np.int64)
+            self.counters["next_id"] = first + b
+            sizes = np.array([space.size(g) for g in genomes], dtype=np.float64)
+            timings["variation"] += time.perf_counter() - t0
+
+            outcomes, valid, behaviours = ctx.play(
+                self.side, genomes, [tasks[t] for t in task_idx], timings
+            )
+
+            t0 = time.perf_counter()
+            status = np.zeros(b, dtype=np.int8)
+            if valid.any():
+                fitness = np.array([o.fitness(self.side) for o in outcomes], dtype=np.float64)
+                status[valid] = self.archive.add(
+                    task_idx[valid], sids[valid], fitness[valid], sizes[valid], behaviours
+                )
+            for j in np.flatnonzero(status > 0) if not cfg.store_all else range(b):
+                sid = int(sids[j])
+                ctx.genomes[sid] = genomes[j]
+                self.pending.append(ctx.solution_row(sid, self.side, self.generation,
+                                                     genomes[j], parents[j]))
+            if cfg.store_all:
+                self.pending_evals.extend(
+                    (self.generation, int(sids[j]), int(task_idx[j]),
+                     float(outcomes[j].fitness(self.side)), int(valid[j]), outcomes[j].reason,
+                     int(status[j]))
+                    for j in range(b)
+                )
+            n_invalid = int(b - valid.sum())
+            if n_invalid:
+                self.counters["invalid"] += n_invalid
+                reasons = Counter(self.counters["invalid_reasons"])
+                reasons.update(o.reason for o in outcomes if not o.valid)
+                self.counters["invalid_reasons"] = dict(reasons)
+            self.counters["evaluations"] += b
+            timings["archive"] += time.perf_counter() - t0
+            ctx.reporter.update_search(self.counters["evaluations"], self.archive.num_elites,
+                                       self.counters["invalid"])
+            if (self.counters["evaluations"] - self.last_checkpoint >= cfg.checkpoint_every
+                    and self.counters["evaluations"] < cfg.budget):
+                self._checkpoint()
+        timings["search"] += time.perf_counter() - start
+        if hasattr(self.archive, "flush"):
+            self.archive.flush()
+        ctx.next_id = self.counters["next_id"]
+        return self.archive.elites()
+
+    def finish(self, elites: Any, tasks: list[int], messages: list[str]) -> None:
+        """Store the generation's elites, its selected tasks and its summary, atomically."""
+        ctx = self.ctx
+        stats = self.archive.stats()
+        summary = {
+            "num_elites": int(stats.num_elites),
+            "coverage": float(stats.coverage),
+            "best_fitness": None if stats.num_elites == 0 else float(stats.obj_max),
+            "mean_fitness": None if stats.num_elites == 0 else float(stats.obj_mean),
+            "invalid_reasons": self.counters["invalid_reasons"],
+            "selection": messages,
+        }
+        rows = [
+            (int(t), int(c), int(s), float(f), float(z), _blob(b))
+            for t, c, s, f, z, b in zip(elites.task, elites.cell, elites.solution_id,
+                                        elites.fitness, elites.size, elites.behaviour,
+                                        strict=True)
+        ]
+        counters = {**self.counters, "summary": summary}
+        counters["timings"] = {k: round(v, 6) for k, v in self.counters["timings"].items()}
+        ctx.store.end_search(
+            self.generation, elites=rows, tasks=tasks, solutions=self.pending,
+            evaluations=self.pending_evals, counters=counters, next_id=ctx.next_id,
+        )
+        self.pending, self.pending_evals = [], []
+        for message in messages:
+            ctx.reporter.log(f"generation {self.generation}: {message}")
+            ctx.store.log(self.generation, message)
+
+
+def _blob(array: np.ndarray) -> bytes:
+    return np.ascontiguousarray(array, dtype=np.float32).tobytes()
+
+
+def parents_json(parents: tuple[int, ...]) -> str:
+    """Parents as JSON text for the store."""
+    return json.dumps(list(parents))
