@@ -63,7 +63,7 @@ def cli() -> None:
 def run(plugin, descriptor, search_space, variation, renderer, presets, config_file, sets, seed,
         out, executor, workers, resume, quiet) -> None:
     """Run GAME on a domain, or resume a run."""
-    from .coevolution import Game
+    from .coevolution import Game, RunError
 
     try:
         registry().get("executors", executor)
@@ -111,6 +111,9 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
                 game.run()
         else:
             game.run()
+    except RunError as exc:
+        click.echo(f"Error: {exc}", err=True)
+        raise SystemExit(1) from None
     except KeyboardInterrupt:
         click.echo(f"\ninterrupted; continue with: game run --resume {directory}", err=True)
         raise SystemExit(130) from None

@@ -40,6 +40,10 @@ from .store import RunStore, blob
 MAX_STORED_FEATURE = 256
 
 
+class RunError(RuntimeError):
+    """A run that cannot go on (e.g. a generation without elites); the message is one line."""
+
+
 class Reporter:
     """Receives progress; the CLI's shows Rich progress bars. The base class ignores it all."""
 
@@ -262,6 +266,11 @@ class Game:
                 continue
             side = side_of(generation)
             previous = store.tasks(generation - 1)
+            if not previous:
+                raise RunError(
+                    f"generation {generation - 1} produced no valid elites, so no tasks for "
+                    "the next one; see its invalid outcomes with `game show`"
+                )
             # genomes every phase may need: tasks of the last two generations
             self._load_genomes(ctx, previous)
             if generation >= 2:

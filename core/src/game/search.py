@@ -18,6 +18,13 @@ time from the archive state at the start of the batch, evaluated together, then 
 order. ``batch_size = 1`` is the paper's strictly sequential loop. Results depend on
 ``batch_size`` but never on the executor or the number of workers.
 
+Checkpoints hold the random generator's state and counters, plus the log of the inserts the
+archive accepted since the generation began (bootstrap included). A rejected insert leaves an
+archive unchanged (part of the archive contract), so replaying the accepted inserts in order
+rebuilds the archive exactly; this costs one behaviour per accepted insert, written once,
+instead of a snapshot of every centroid and elite at every checkpoint (40 MB at n_task 50,
+n_cell 20, 2560-D). The log is deleted when the generation's search ends.
+
 Randomness: one ``numpy`` Generator per generation from ``SeedSequence(seed,
 spawn_key=(generation, SEARCH))`` draws tasks, random solutions, parents and variations, in
 a fixed order; its state is part of every checkpoint, so a resumed generation continues the
@@ -26,7 +33,6 @@ same stream.
 
 from __future__ import annotations
 
-import json
 import time
 from collections import Counter
 from typing import TYPE_CHECKING, Any
@@ -34,6 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .model import Side
+from .store import blob
 
 if TYPE_CHECKING:
     from .coevolution import Context
@@ -62,20 +69,27 @@ class GenerationSearch:
         )
         self.pending: list[tuple[Any, ...]] = []
         self.pending_evals: list[tuple[Any, ...]] = []
+        self.pending_inserts: list[tuple[Any, ...]] = []
 
     # -- state -----------------------------------------------------------------------------
 
     def _state(self) -> dict[str, Any]:
-        return {
-            "archive": self.archive.state(),
-            "rng": self.rng.bit_generator.state,
-            **self.counters,
-        }
+        return {"rng": self.rng.bit_generator.state, **self.counters}
+
+    def _log_inserts(self, status, task, sid, fitness, size, behaviour) -> None:
+        """Remember the accepted inserts for the next checkpoint's replay log."""
+        seq = self.counters["inserts"]
+        for j in np.flatnonzero(status > 0):
+            self.pending_inserts.append((seq, int(task[j]), int(sid[j]), float(fitness[j]),
+                                         float(size[j]), blob(behaviour[j])))
+            seq += 1
+        self.counters["inserts"] = seq
 
     def _checkpoint(self) -> None:
         t0 = time.perf_counter()
-        self.ctx.store.checkpoint(self.generation, self._state(), self.pending, self.pending_evals)
-        self.pending, self.pending_evals = [], []
+        self.ctx.store.checkpoint(self.generation, self._state(), self.pending,
+                                  self.pending_evals, self.pending_inserts)
+        self.pending, self.pending_evals, self.pending_inserts = [], [], []
         self.last_checkpoint = self.counters["evaluations"]
         self.counters["timings"]["checkpoint"] += time.perf_counter() - t0
 
@@ -84,9 +98,9 @@ class GenerationSearch:
         state = ctx.store.load_checkpoint(self.generation)
         self.rng = np.random.default_rng(ctx.seed_sequence(self.generation, SEARCH))
         if state is not None:
-            self.archive.load_state(state["archive"])
+            self._replay()
             self.rng.bit_generator.state = state["rng"]
-            self.counters = {k: v for k, v in state.items() if k not in ("archive", "rng")}
+            self.counters = {k: v for k, v in state.items() if k != "rng"}
             ctx.reporter.log(
                 f"generation {self.generation}: resumed at {self.counters['evaluations']} "
                 "evaluations"
@@ -97,14 +111,35 @@ class GenerationSearch:
                 "invalid": 0,
                 "invalid_reasons": {},
                 "bootstrap": 0,
+                "inserts": 0,
                 "next_id": ctx.next_id,
                 "timings": {k: 0.0 for k in ("evaluate", "describe", "archive", "variation",
                                              "checkpoint", "search")},
             }
             self._bootstrap()
-            ctx.store.begin_generation(self.generation, self.side, self._state())
-            self.pending = []
+            ctx.store.begin_generation(self.generation, self.side, self._state(),
+                                       self.pending_inserts)
+            self.pending_inserts = []
         self.last_checkpoint = self.counters["evaluations"]
+
+    def _replay(self) -> None:
+        """Rebuild the archive from the checkpointed log of accepted inserts."""
+        rows = self.ctx.store.inserts(self.generation)
+        for start in range(0, len(rows), 1024):
+            chunk = rows[start : start + 1024]
+            status = self.archive.add(
+                np.array([r[0] for r in chunk], dtype=np.int64),
+                np.array([r[1] for r in chunk], dtype=np.int64),
+                np.array([r[2] for r in chunk], dtype=np.float64),
+                np.array([r[3] for r in chunk], dtype=np.float64),
+                np.stack([r[4] for r in chunk]),
+            )
+            if not (status > 0).all():
+                raise RuntimeError(
+                    f"generation {self.generation}: replaying the checkpoint diverged (the "
+                    "archive rejected an insert it had accepted); the archive breaks the "
+                    "contract that a rejected insert changes nothing"
+                )
 
     def _bootstrap(self) -> None:
         """Step d: insert the previous tasks of this side with the previous tournament's duels."""
@@ -122,13 +157,15 @@ class GenerationSearch:
             return
         space = ctx.comps.search_space
         fit_key = "fitness_red" if self.side == "red" else "fitness_blue"
-        status = self.archive.add(
-            np.array([where[d[theirs]] for d in rows]),
+        args = (
+            np.array([where[d[theirs]] for d in rows], dtype=np.int64),
             np.array([d[mine] for d in rows], dtype=np.int64),
             np.array([d[fit_key] for d in rows], dtype=np.float64),
             np.array([space.size(ctx.genomes[d[mine]]) for d in rows], dtype=np.float64),
             np.stack([d["behaviour"] for d in rows]),
         )
+        status = self.archive.add(*args)
+        self._log_inserts(status, *args)
         self.counters["bootstrap"] = int(np.count_nonzero(status))
 
     # -- the loop --------------------------------------------------------------------------
@@ -174,9 +211,9 @@ class GenerationSearch:
             status = np.zeros(b, dtype=np.int8)
             if valid.any():
                 fitness = np.array([o.fitness(self.side) for o in outcomes], dtype=np.float64)
-                status[valid] = self.archive.add(
-                    task_idx[valid], sids[valid], fitness[valid], sizes[valid], behaviours
-                )
+                args = (task_idx[valid], sids[valid], fitness[valid], sizes[valid], behaviours)
+                status[valid] = self.archive.add(*args)
+                self._log_inserts(status[valid], *args)
             for j in np.flatnonzero(status > 0) if not cfg.store_all else range(b):
                 sid = int(sids[j])
                 ctx.genomes[sid] = genomes[j]
@@ -221,7 +258,7 @@ class GenerationSearch:
             "selection": messages,
         }
         rows = [
-            (int(t), int(c), int(s), float(f), float(z), _blob(b))
+            (int(t), int(c), int(s), float(f), float(z), blob(b))
             for t, c, s, f, z, b in zip(elites.task, elites.cell, elites.solution_id,
                                         elites.fitness, elites.size, elites.behaviour,
                                         strict=True)
@@ -236,12 +273,3 @@ class GenerationSearch:
         for message in messages:
             ctx.reporter.log(f"generation {self.generation}: {message}")
             ctx.store.log(self.generation, message)
-
-
-def _blob(array: np.ndarray) -> bytes:
-    return np.ascontiguousarray(array, dtype=np.float32).tobytes()
-
-
-def parents_json(parents: tuple[int, ...]) -> str:
-    """Parents as JSON text for the store."""
-    return json.dumps(list(parents))

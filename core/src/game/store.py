@@ -5,7 +5,8 @@ archive or became a task, with its parents (``solutions``: the lineage; ancestor
 always stored, since parents are drawn from archives), per-generation summaries
 (``generations``), tasks (``tasks``), final elites (``elites``), tournament duels
 (``tournament``), log lines (``events``), and the checkpoint of the generation in progress
-(``checkpoints``). Behaviours are float32 blobs (``numpy.frombuffer(blob, numpy.float32)``);
+(``checkpoints``: random state and counters; ``inserts``: the archive inserts accepted so
+far, replayed on resume, see :mod:`game.search`). Behaviours are float32 blobs (``numpy.frombuffer(blob, numpy.float32)``);
 genomes, parents, features and timings are JSON text. Frames are never stored: duels are
 deterministic, so they are re-rendered.
 
@@ -62,6 +63,10 @@ CREATE TABLE IF NOT EXISTS evaluations (
     generation INTEGER NOT NULL, solution_id INTEGER NOT NULL, task INTEGER NOT NULL,
     fitness REAL NOT NULL, valid INTEGER NOT NULL, reason TEXT NOT NULL, status INTEGER NOT NULL,
     PRIMARY KEY (generation, solution_id));
+CREATE TABLE IF NOT EXISTS inserts (
+    generation INTEGER NOT NULL, seq INTEGER NOT NULL, task INTEGER NOT NULL,
+    solution_id INTEGER NOT NULL, fitness REAL NOT NULL, size REAL NOT NULL,
+    behaviour BLOB NOT NULL, PRIMARY KEY (generation, seq));
 CREATE TABLE IF NOT EXISTS checkpoints (
     generation INTEGER PRIMARY KEY, evaluations INTEGER NOT NULL, state BLOB NOT NULL);
 CREATE TABLE IF NOT EXISTS events (
@@ -223,14 +228,15 @@ class RunStore:
 
     # -- generations -----------------------------------------------------------------------
 
-    def begin_generation(self, generation: int, side: str, state: dict[str, Any]) -> None:
-        """Record a generation's start and its first checkpoint, atomically."""
+    def begin_generation(self, generation: int, side: str, state: dict[str, Any],
+                         inserts: Sequence[Sequence[Any]]) -> None:
+        """Record a generation's start and its first checkpoint (the bootstrap), atomically."""
         with self.conn:
             self.conn.execute(
                 "INSERT INTO generations (generation, side, phase) VALUES (?, ?, 'search')",
                 (generation, side),
             )
-            self._checkpoint(generation, state, [], [])
+            self._checkpoint(generation, state, [], [], inserts)
 
     def generation_rows(self) -> list[dict[str, Any]]:
         """Every generation's row, in order, with JSON fields decoded."""
@@ -245,14 +251,21 @@ class RunStore:
         return rows
 
     def checkpoint(self, generation: int, state: dict[str, Any], solutions: Sequence[Sequence[Any]],
-                   evaluations: Sequence[Sequence[Any]] = ()) -> None:
-        """Store the search state and the solutions/evaluations it accounts for, atomically."""
+                   evaluations: Sequence[Sequence[Any]] = (),
+                   inserts: Sequence[Sequence[Any]] = ()) -> None:
+        """Store the search state with the solutions, evaluations and accepted archive inserts
+        it accounts for, atomically."""
         with self.conn:
-            self._checkpoint(generation, state, solutions, evaluations)
+            self._checkpoint(generation, state, solutions, evaluations, inserts)
 
     def _checkpoint(self, generation: int, state: dict[str, Any],
-                    solutions: Sequence[Sequence[Any]], evaluations: Sequence[Sequence[Any]]) -> None:
+                    solutions: Sequence[Sequence[Any]], evaluations: Sequence[Sequence[Any]],
+                    inserts: Sequence[Sequence[Any]]) -> None:
         self._insert_solutions(solutions)
+        self.conn.executemany(
+            "INSERT INTO inserts VALUES (?, ?, ?, ?, ?, ?, ?)",
+            [(generation, *row) for row in inserts],
+        )
         if evaluations:
             self.conn.executemany(
                 "INSERT OR REPLACE INTO evaluations VALUES (?, ?, ?, ?, ?, ?, ?)", evaluations
@@ -269,6 +282,18 @@ class RunStore:
             "SELECT state FROM checkpoints WHERE generation = ?", (generation,)
         ).fetchone()
         return None if row is None else pickle.loads(row[0])
+
+    def inserts(self, generation: int) -> list[tuple[int, int, float, float, np.ndarray]]:
+        """The checkpointed accepted inserts of a generation in progress, in order:
+        (task, solution id, fitness, size, behaviour)."""
+        return [
+            (t, s, f, z, unblob(b))
+            for t, s, f, z, b in self.conn.execute(
+                "SELECT task, solution_id, fitness, size, behaviour FROM inserts"
+                " WHERE generation = ? ORDER BY seq",
+                (generation,),
+            )
+        ]
 
     def end_search(
         self,
@@ -301,6 +326,7 @@ class RunStore:
                  json.dumps(counters["summary"]), json.dumps(counters["timings"]), generation),
             )
             self.conn.execute("DELETE FROM checkpoints WHERE generation = ?", (generation,))
+            self.conn.execute("DELETE FROM inserts WHERE generation = ?", (generation,))
             self._set_meta("next_id", next_id)
 
     def initial_tasks(self, side: str, solutions: Sequence[Sequence[Any]], tasks: Sequence[int],

@@ -4,9 +4,9 @@ validation and the multi-task elite storage.
 Distances (:func:`distances`, the one definition that the archives, the tests, the benchmark and
 the analysis use):
 
-- ``"cosine"``: ``1 - cos(a, b)``. Each vector is first scaled to unit length (norm computed in
-  float64, the unit vector stored as float32); a zero vector stays zero, so it has cosine 0 with
-  everything, itself included: distance 1. Results below :data:`COSINE_ZERO` (2**-18, about 32
+- ``"cosine"``: ``1 - cos(a, b)``. Each vector is first scaled to unit length (in float32, see
+  :func:`unit_rows`); a zero vector stays zero, so it has cosine 0 with everything, itself
+  included: distance 1. Results below :data:`COSINE_ZERO` (2**-18, about 32
   float32 ulps at 1) are set to exactly 0 and negative rounding is clipped away: a behaviour equal
   to a centroid, or a positive multiple of it, is then at distance exactly 0 whichever BLAS kernel
   computed the dot product, so duplicate behaviours tie exactly. Dot products are float32 BLAS.
@@ -59,13 +59,17 @@ def check_choice(what: str, value: object, choices: tuple[str, ...]) -> str:
 def unit_rows(x: np.ndarray) -> np.ndarray:
     """Rows of ``x`` (n, dim) scaled to unit length, as float32; zero rows stay zero.
 
-    The norm is computed in float64 from the float32 values; each output row depends only on its
-    input row (not on how many rows are passed), so batch and one-at-a-time inserts agree exactly.
+    Each output row depends only on its input row (elementwise operations and a pairwise sum
+    along the row), not on how many rows are passed, so batch and one-at-a-time inserts agree
+    exactly. float32 throughout: ``|u|²`` is within about 2e-7 of 1 even at dim 10^4. A row whose
+    squared norm underflows or overflows float32 (entries below ~1e-19 or above ~1e19) counts
+    as a zero vector.
     """
-    x64 = np.asarray(x, dtype=_F32).astype(np.float64)
-    norm = np.sqrt((x64 * x64).sum(axis=1))
-    safe = np.where(norm > 0.0, norm, 1.0)
-    return (x64 / safe[:, None]).astype(_F32)
+    x = np.asarray(x, dtype=_F32)
+    with np.errstate(over="ignore", under="ignore"):
+        norm = np.sqrt((x * x).sum(axis=1))
+    norm[norm == 0] = np.inf  # x / inf == 0: zero (and underflowing) rows are exactly zero
+    return x / norm[:, None]
 
 
 def _cosine_finish(dots: np.ndarray) -> np.ndarray:
@@ -134,8 +138,8 @@ class RowDistance:
         if self.cosine:
             np.dot(Y, v, out=out)
             np.subtract(_F32(1.0), out, out=out)
-            # snapping pass only when needed: min() is cheap, the mask is not
-            if k and out.min() < COSINE_ZERO:
+            # snapping pass only when needed: argmin is cheap, the mask is not
+            if k and out[out.argmin()] < COSINE_ZERO:
                 np.copyto(out, _F32(0.0), where=out < COSINE_ZERO)
         else:
             s = self.scratch[:k]
@@ -213,7 +217,9 @@ class Archive:
         unknown = sorted(set(options) - set(self._OPTIONS))
         if unknown:
             valid = ", ".join(self._OPTIONS) or "none"
-            raise ValueError(f"unknown option(s) {', '.join(unknown)} for {self.kind}; valid: {valid}")
+            raise ValueError(
+                f"unknown option(s) {', '.join(unknown)} for {self.kind}; valid: {valid}"
+            )
         self.n_task = int(n_task)
         self.n_cell = int(n_cell)
         self.dim = int(dim)
@@ -235,19 +241,22 @@ class Archive:
     def _validate(
         self, task: object, solution_id: object, fitness: object, size: object, behaviour: object
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        # dtype.kind checks rather than np.issubdtype: this runs on every add call
         t = np.asarray(task)
         if t.ndim != 1:
             raise ValueError(f"task must be a 1-D array (B,), got shape {t.shape}")
         B = t.shape[0]
-        if B and not np.issubdtype(t.dtype, np.integer):
+        if B and t.dtype.kind not in "iu":
             raise ValueError(f"task must be integers, got dtype {t.dtype}")
         t = t.astype(np.int64, copy=False)
-        if B and (t.min() < 0 or t.max() >= self.n_task):
-            raise ValueError(f"task must be in [0, {self.n_task}), got values in [{t.min()}, {t.max()}]")
+        if B:
+            lo, hi = int(t[t.argmin()]), int(t[t.argmax()])
+            if lo < 0 or hi >= self.n_task:
+                raise ValueError(f"task must be in [0, {self.n_task}), got values in [{lo}, {hi}]")
         sid = np.asarray(solution_id)
         if sid.shape != (B,):
             raise ValueError(f"solution_id must have shape ({B},) like task, got {sid.shape}")
-        if B and not np.issubdtype(sid.dtype, np.integer):
+        if B and sid.dtype.kind not in "iu":
             raise ValueError(f"solution_id must be integers, got dtype {sid.dtype}")
         sid = sid.astype(np.int64, copy=False)
         out = []
@@ -255,24 +264,26 @@ class Archive:
             a = np.asarray(x)
             if a.shape != (B,):
                 raise ValueError(f"{name} must have shape ({B},) like task, got {a.shape}")
-            if B and not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
+            if B and a.dtype.kind not in "fiu":
                 raise ValueError(f"{name} must be numeric, got dtype {a.dtype}")
             a = a.astype(np.float64, copy=False)
-            if not np.isfinite(a).all():
-                raise ValueError(f"{name} must be finite, row {int(np.flatnonzero(~np.isfinite(a))[0])} is not")
+            # a sum is finite iff every term is, unless it overflows: then check term by term
+            if not np.isfinite(a.sum()) and not np.isfinite(a).all():
+                row = int(np.flatnonzero(~np.isfinite(a))[0])
+                raise ValueError(f"{name} must be finite, row {row} is not")
             out.append(a)
         b = np.asarray(behaviour)
         if b.shape != (B, self.dim):
             raise ValueError(f"behaviour must have shape ({B}, {self.dim}), got {b.shape}")
-        if B and not (np.issubdtype(b.dtype, np.floating) or np.issubdtype(b.dtype, np.integer)):
-            raise ValueError(f"behaviour must be numeric, got dtype {b.dtype}")
-        with np.errstate(over="ignore"):
-            b = np.ascontiguousarray(b, dtype=_F32)
-        bad = ~np.isfinite(b).all(axis=1)
-        if bad.any():
-            raise ValueError(
-                f"behaviour must be finite as float32, row {int(np.flatnonzero(bad)[0])} is not"
-            )
+        if b.dtype != _F32:
+            if B and b.dtype.kind not in "fiu":
+                raise ValueError(f"behaviour must be numeric, got dtype {b.dtype}")
+            with np.errstate(over="ignore"):
+                b = b.astype(_F32)
+        b = np.ascontiguousarray(b)
+        if not np.isfinite(b.sum()) and not np.isfinite(b).all():
+            row = int(np.flatnonzero(~np.isfinite(b).all(axis=1))[0])
+            raise ValueError(f"behaviour must be finite as float32, row {row} is not")
         return t, sid, out[0], out[1], b
 
     def add(

@@ -31,7 +31,16 @@ from typing import Any
 
 import numpy as np
 
-from .base import IMPROVED, NEW_CELL, PENDING, REJECTED, Archive, RowDistance, is_better, unit_rows
+from .base import (
+    IMPROVED,
+    NEW_CELL,
+    PENDING,
+    REJECTED,
+    Archive,
+    RowDistance,
+    is_better,
+    unit_rows,
+)
 
 _F32 = np.float32
 
@@ -59,7 +68,9 @@ class CVTArchive(Archive):
         )
         fit_size = options.get("fit_size", max(10 * self.n_cell, 100))
         if isinstance(fit_size, bool) or not isinstance(fit_size, int | np.integer):
-            raise ValueError(f"fit_size must be an integer >= n_cell ({self.n_cell}), got {fit_size!r}")
+            raise ValueError(
+                f"fit_size must be an integer >= n_cell ({self.n_cell}), got {fit_size!r}"
+            )
         if fit_size < self.n_cell:
             raise ValueError(f"fit_size must be >= n_cell ({self.n_cell}), got {fit_size}")
         n_init = options.get("n_init", 1)

@@ -41,12 +41,16 @@ diagonal and for empty cells), each row's minimum and (lowest-index) argmin, the
 ``dmin``, and each elite's distance to its own centroid. An insert into a full task computes the
 distances from ``b`` to all centroids once (one matrix-vector product; it is also the new row of
 the pair matrix if ``b`` becomes a centroid). Growth adds the distances from ``b`` to the elites
-that are not their cell's backup (a backup sits on its centroid and can never be stolen), and a
-rescan of the rows whose argmin was the replaced centroid (O(n_cell) each). All per-task data are
+that are not their cell's backup (a backup sits on its centroid and can never be stolen; the
+others are kept packed in a per-task pool, so this is one matrix-vector product over contiguous
+rows, no gather), and a rescan of the rows whose argmin was the replaced centroid (O(n_cell)
+each). All per-task data are
 slices of ``(n_task, n_cell, ...)`` arrays.
 
 Stored behaviours: :meth:`elites` returns the behaviour as given to ``add``; under cosine the
-archive also keeps unit-normalised copies of centroids and elites for the distance products.
+archive also keeps unit-normalised copies of the centroids and of the pooled elites for the
+distance products. Those copies are caches: :meth:`state` leaves them out (halving a checkpoint
+at dim 2560) and :meth:`load_state` rebuilds them bit for bit from the raw behaviours.
 """
 
 from __future__ import annotations
@@ -84,13 +88,17 @@ class GrowingArchive(Archive):
         T, N, D = self.n_task, self.n_cell, self.dim
         self._craw = np.zeros((T, N, D), dtype=_F32)  # centroid as given (= backup behaviour)
         self._cu = np.zeros((T, N, D), dtype=_F32) if self._cosine else self._craw
-        self._eu = np.zeros((T, N, D), dtype=_F32) if self._cosine else self._eraw
+        # elites that are not their cell's backup, packed at the front of a per-task pool (unit
+        # vectors under cosine): hole repair is one matrix-vector product over pool[t, :n_pool]
+        self._pool = np.zeros((T, N, D), dtype=_F32)
+        self._pool_cell = np.full((T, N), -1, dtype=np.int64)  # cell of each pool row
+        self._cell_pool = np.full((T, N), -1, dtype=np.int64)  # pool row of a cell; -1: backup
+        self._npool = np.zeros(T, dtype=np.int64)
         self._pair = np.full((T, N, N), np.inf, dtype=_F32)  # centroid-centroid distances
         self._rmin = np.full((T, N), np.inf, dtype=_F32)  # row minimum of _pair
         self._rarg = np.full((T, N), -1, dtype=np.int64)  # its lowest-index argmin
         self._ed = np.zeros((T, N), dtype=_F32)  # elite's distance to its own centroid
         self._cself = np.zeros((T, N), dtype=_F32)  # centroid's distance to itself (0, or 1)
-        self._isb = np.zeros((T, N), dtype=bool)  # the elite is the backup
         self._bsid = np.full((T, N), -1, dtype=np.int64)
         self._bfit = np.full((T, N), np.nan, dtype=np.float64)
         self._bsize = np.full((T, N), np.nan, dtype=np.float64)
@@ -98,14 +106,14 @@ class GrowingArchive(Archive):
         self._dmin = np.full(T, np.inf, dtype=_F32)
         self._pj = np.full(T, -1, dtype=np.int64)  # closest pair (pj < pk)
         self._pk = np.full(T, -1, dtype=np.int64)
-        self._dist = RowDistance(self.metric, N, D)
-        self._v = np.empty(N, dtype=_F32)
+        self._dist = RowDistance(self.metric, N, D)  # b to centroids
+        self._dist_pool = RowDistance(self.metric, N, D)  # b to pooled elites
 
     # --------------------------------------------------------------------------------- insert
     def _add_rows(self, t, sid, fit, size, beh, status) -> None:
         if self._cosine:
             unit = unit_rows(beh)
-            selfd = np.where(beh.any(axis=1), 0.0, 1.0).tolist()  # zero vector: distance 1
+            selfd = np.where(unit.any(axis=1), 0.0, 1.0).tolist()  # zero vector: distance 1
         else:
             unit = beh
             selfd = [0.0] * t.shape[0]
@@ -135,12 +143,31 @@ class GrowingArchive(Archive):
             self._efit[t, c] = f
             self._esize[t, c] = sz
             self._eraw[t, c] = x
-            if self._cosine:
-                self._eu[t, c] = u
             self._ed[t, c] = d
-            self._isb[t, c] = False
+            p = int(self._cell_pool[t, c])
+            if p < 0:
+                p = int(self._npool[t])
+                self._npool[t] = p + 1
+                self._cell_pool[t, c] = p
+                self._pool_cell[t, p] = c
+            self._pool[t, p] = u
             return IMPROVED
         return REJECTED
+
+    def _unpool(self, t: int, c: int) -> None:
+        """Cell c's elite is (again) its backup: take it out of the pool (swap with the last)."""
+        p = int(self._cell_pool[t, c])
+        if p < 0:
+            return
+        last = int(self._npool[t]) - 1
+        if p != last:
+            moved = int(self._pool_cell[t, last])
+            self._pool[t, p] = self._pool[t, last]
+            self._pool_cell[t, p] = moved
+            self._cell_pool[t, moved] = p
+        self._pool_cell[t, last] = -1
+        self._cell_pool[t, c] = -1
+        self._npool[t] = last
 
     def _set_cell(self, t: int, i: int, sid: int, f: float, sz: float, x, u, sd: float) -> None:
         """Centroid, elite and backup of cell i := the new solution."""
@@ -148,12 +175,10 @@ class GrowingArchive(Archive):
         self._eraw[t, i] = x
         if self._cosine:
             self._cu[t, i] = u
-            self._eu[t, i] = u
         self._esid[t, i] = self._bsid[t, i] = sid
         self._efit[t, i] = self._bfit[t, i] = f
         self._esize[t, i] = self._bsize[t, i] = sz
         self._ed[t, i] = self._cself[t, i] = sd
-        self._isb[t, i] = True
         self._occupied[t, i] = True
 
     def _found(self, t: int, m: int, sid: int, f: float, sz: float, x, u, sd: float) -> None:
@@ -189,33 +214,29 @@ class GrowingArchive(Archive):
         # each member's nearest centroid other than its partner
         djk = P[j, k]
         P[j, k] = P[k, j] = _INF
-        dj = P[j].min()
-        dk = P[k].min()
+        row_j, row_k = P[j], P[k]
+        dj = row_j[row_j.argmin()]  # argmin + index: cheaper than .min() on small rows
+        dk = row_k[row_k.argmin()]
         P[j, k] = P[k, j] = djk
         s = k if dk < dj else j  # drop the one closer to the rest; tie: the lower index j
-        v = self._v
-        np.copyto(v, r)  # r is the distance buffer, reused below
+        v = r  # b's distances to the centroids: the new row of the pair matrix
         v[s] = _INF
 
         # hole repair: elites that are not their backup, and strictly nearer b than their centroid
-        isb = self._isb[t]
-        isb[s] = True
-        idx = np.flatnonzero(~isb)
-        if idx.size:
-            if 3 * idx.size >= self.n_cell:
-                e = self._dist(self._eu[t], u)[idx]
-            else:
-                e = self._dist(self._eu[t, idx], u)
-            fb = idx[e < self._ed[t, idx]]
-            if fb.size:
-                self._esid[t, fb] = self._bsid[t, fb]
-                self._efit[t, fb] = self._bfit[t, fb]
-                self._esize[t, fb] = self._bsize[t, fb]
-                self._eraw[t, fb] = self._craw[t, fb]
-                if self._cosine:
-                    self._eu[t, fb] = self._cu[t, fb]
-                self._ed[t, fb] = self._cself[t, fb]
-                isb[fb] = True
+        self._unpool(t, s)
+        n_pool = int(self._npool[t])
+        if n_pool:
+            e = self._dist_pool(self._pool[t, :n_pool], u)
+            cells = self._pool_cell[t, :n_pool]
+            stolen = cells[e < self._ed[t, cells]]
+            for c in stolen.tolist():
+                self._unpool(t, c)
+            if stolen.size:
+                self._esid[t, stolen] = self._bsid[t, stolen]
+                self._efit[t, stolen] = self._bfit[t, stolen]
+                self._esize[t, stolen] = self._bsize[t, stolen]
+                self._eraw[t, stolen] = self._craw[t, stolen]
+                self._ed[t, stolen] = self._cself[t, stolen]
         self._set_cell(t, s, sid, f, sz, x, u, sd)
 
         # the pair matrix: new row/column s, then row minima
@@ -223,9 +244,12 @@ class GrowingArchive(Archive):
         P[:, s] = v
         rmin = self._rmin[t]
         rarg = self._rarg[t]
-        hit = rarg == s  # rows whose argmin was the replaced centroid
-        upd = (v < rmin) | ((v == rmin) & (rarg >= s))
-        rescan = np.flatnonzero(hit & (v > rmin))
+        # a row takes s as its argmin if v is smaller, or equal with s the lower index; a row
+        # whose argmin was s and got larger is rescanned
+        lt = v < rmin
+        le = v <= rmin
+        upd = lt | (le & (rarg >= s))
+        rescan = ((rarg == s) & ~le).nonzero()[0]
         rmin[upd] = v[upd]
         rarg[upd] = s
         if rescan.size:
@@ -259,7 +283,9 @@ class GrowingArchive(Archive):
                 "row_argmin": self._rarg,
                 "elite_centroid_distance": self._ed,
                 "centroid_self_distance": self._cself,
-                "elite_is_backup": self._isb,
+                "pool_cell": self._pool_cell,
+                "cell_pool": self._cell_pool,
+                "n_pool": self._npool,
                 "backup_solution_id": self._bsid,
                 "backup_fitness": self._bfit,
                 "backup_size": self._bsize,
@@ -269,7 +295,15 @@ class GrowingArchive(Archive):
                 "pair_k": self._pk,
             }
         )
-        if self._cosine:
-            out["centroid_unit"] = self._cu
-            out["elite_unit"] = self._eu
         return out
+
+    def _after_load(self) -> None:
+        # the unit centroids and the pool are caches of the raw behaviours: rebuilt, not stored
+        # (unit_rows is row-wise deterministic, so they are bit for bit what the adds wrote)
+        T, N, D = self.n_task, self.n_cell, self.dim
+        if self._cosine:
+            self._cu[:] = unit_rows(self._craw.reshape(T * N, D)).reshape(T, N, D)
+        for t in range(T):
+            k = int(self._npool[t])
+            rows = self._eraw[t, self._pool_cell[t, :k]]
+            self._pool[t, :k] = unit_rows(rows) if self._cosine else rows

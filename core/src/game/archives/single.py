@@ -38,7 +38,8 @@ class SingleArchive(Archive):
         )
 
     def _add_rows(self, t, sid, fit, size, beh, status) -> None:
-        occ, esid, efit, esize, eraw = self._occupied, self._esid, self._efit, self._esize, self._eraw
+        occ, esid, efit = self._occupied, self._esid, self._efit
+        esize, eraw = self._esize, self._eraw
         rule = self.fitness
         for i, (ti, si, fi, zi) in enumerate(
             zip(t.tolist(), sid.tolist(), fit.tolist(), size.tolist(), strict=True)

@@ -1,0 +1,257 @@
+"""The GAME loop as the paper specifies it, observed through the run store."""
+
+import numpy as np
+import pytest
+
+from game import hookimpl, plugins
+from game.archives import Elites
+from game.coevolution import Game, Reporter, select_tasks, side_of
+from game.config import PRESETS, resolve
+from game.model import Outcome
+from game.store import RunStore
+
+
+def run(tmp_path, name="run", executor="serial", workers=None, presets=(), domain=None,
+        components=None, reporter=None, **core):
+    core.setdefault("n_gen", 2)
+    core.setdefault("budget", 150)
+    core.setdefault("batch_size", 16)
+    overrides = dict(core)
+    if domain:
+        overrides["domain"] = domain
+    if components:
+        overrides["components"] = components
+    config = resolve("blotto", presets, overrides=overrides)
+    store = RunStore.create(tmp_path / name, {"config": config.to_dict()})
+    Game(config, store, executor=executor, workers=workers, reporter=reporter).run()
+    return store
+
+
+def content(store):
+    q = store.conn.execute
+    return {
+        "solutions": q("SELECT * FROM solutions ORDER BY id").fetchall(),
+        "tasks": q("SELECT * FROM tasks ORDER BY 1, 2").fetchall(),
+        "elites": q("SELECT * FROM elites ORDER BY 1, 2, 3").fetchall(),
+        "tournament": q("SELECT * FROM tournament ORDER BY 1, 2").fetchall(),
+        "generations": q("SELECT generation, side, evaluations, invalid, bootstrap, summary"
+                         " FROM generations ORDER BY 1").fetchall(),
+    }
+
+
+@pytest.mark.slow
+def test_same_result_with_any_executor_and_worker_count(tmp_path):
+    serial = content(run(tmp_path, "serial", seed=4))
+    for workers in (1, 2):
+        other = content(run(tmp_path, f"process{workers}", executor="process", workers=workers,
+                            seed=4))
+        assert other == serial
+
+
+def test_sides_alternate_and_tasks_come_from_the_evolved_side(tmp_path):
+    store = run(tmp_path, n_gen=3)
+    rows = store.generation_rows()
+    assert [r["side"] for r in rows] == ["blue", "red", "blue", "red"]
+    assert [side_of(g) for g in range(4)] == ["blue", "red", "blue", "red"]
+    for g in range(4):
+        tasks = store.tasks(g)
+        assert len(tasks) == 10 and len(set(tasks)) == 10
+        assert {store.solution(t)["side"] for t in tasks} == {rows[g]["side"]}
+    # generation 0: the random Blue tasks, created before anything else
+    assert store.tasks(0) == list(range(10))
+
+
+def test_budget_counts_only_new_evaluations_and_tournament_is_new_vs_previous(tmp_path):
+    store = run(tmp_path, n_gen=2, budget=150)
+    for g in (1, 2):
+        row = store.generation_rows()[g]
+        assert row["evaluations"] == 150
+        duels = store.duels(g)
+        new, previous = store.tasks(g), store.tasks(g - 1)
+        assert len(duels) == len(new) * len(previous)
+        mine = "red_id" if row["side"] == "red" else "blue_id"
+        theirs = "blue_id" if row["side"] == "red" else "red_id"
+        assert {(d[mine], d[theirs]) for d in duels} == {(a, b) for a in new for b in previous}
+    # solution ids are allocated for every candidate: 10 initial + 150 per generation
+    assert store.meta("next_id") == 10 + 2 * 150
+
+
+def test_bootstrap_inserts_the_previous_tournament(tmp_path):
+    with_bootstrap = run(tmp_path, "on", n_gen=2)
+    without = run(tmp_path, "off", n_gen=2, presets=("no-bootstrap",))
+    gen2 = with_bootstrap.generation_rows()[2]
+    assert gen2["bootstrap"] > 0  # the generation-0 tasks re-entered generation 2's archives
+    assert without.generation_rows()[2]["bootstrap"] == 0
+    assert with_bootstrap.generation_rows()[1]["bootstrap"] == 0  # no tournament before gen 1
+    # the bootstrapped candidates are the previous Blue tasks, with the tournament's fitness
+    elites = with_bootstrap.elites(2)
+    old = set(with_bootstrap.tasks(0))
+    duels = {(d["blue_id"], d["red_id"]): d for d in with_bootstrap.duels(1)}
+    tasks2 = with_bootstrap.tasks(1)
+    kept = [(t, sid, f) for t, _, sid, f, _, _ in elites if sid in old]
+    for task, sid, fitness in kept:
+        assert fitness == duels[(sid, tasks2[task])]["fitness_blue"]
+
+
+def test_candidates_are_random_until_n_init_elites_then_varied(tmp_path):
+    store = run(tmp_path, n_gen=1, budget=200, n_init=30, store_all=True)
+    rows = store.conn.execute(
+        "SELECT id, parents FROM solutions WHERE generation = 1 ORDER BY id").fetchall()
+    parents = [p != "[]" for _, p in rows]
+    assert not parents[0] and parents[-1]
+    first_varied = parents.index(True)
+    assert all(parents[first_varied:])  # once varied, always varied (elites never shrink)
+    # parents are elites drawn from the archive: stored solutions of this run
+    for _, p in rows[first_varied:first_varied + 20]:
+        for parent in __import__("json").loads(p):
+            assert store.solution(parent) is not None
+
+
+def test_random_preset_never_varies(tmp_path):
+    store = run(tmp_path, n_gen=1, presets=("random",), store_all=True)
+    parents = {p for (p,) in store.conn.execute("SELECT parents FROM solutions")}
+    assert parents == {"[]"}
+
+
+def test_stored_solutions_carry_full_lineage(tmp_path):
+    store = run(tmp_path, n_gen=3)
+    for g in (1, 2, 3):
+        for sid in store.tasks(g):
+            stack = [sid]
+            while stack:
+                row = store.solution(stack.pop())
+                assert row is not None, "an ancestor of a task is missing from the store"
+                stack.extend(row["parents"])
+
+
+@pytest.mark.parametrize("preset", sorted(PRESETS))
+def test_every_preset_runs(tmp_path, preset):
+    store = run(tmp_path, presets=(preset,), n_gen=1, budget=120)
+    config = store.meta("config")
+    for key, value in PRESETS[preset].items():
+        if key != "n_gen":
+            assert config[key] == value
+    assert store.meta("status") == "done"
+    assert len(store.tasks(config["n_gen"])) >= 1
+
+
+def test_quality_only_keeps_one_elite_per_task(tmp_path):
+    store = run(tmp_path, presets=("quality-only",), n_gen=1)
+    cells = {(t, c) for t, c, *_ in store.elites(1)}
+    assert {c for _, c in cells} == {0} and len(cells) == 10
+
+
+def _elites(behaviour, fitness, sid=None, size=None):
+    n = len(fitness)
+    return Elites(task=np.zeros(n, np.int64), cell=np.arange(n),
+                  solution_id=np.asarray(sid if sid is not None else np.arange(n), np.int64),
+                  fitness=np.asarray(fitness, float),
+                  size=np.asarray(size if size is not None else np.zeros(n), float),
+                  behaviour=np.asarray(behaviour, np.float32))
+
+
+def test_select_tasks_takes_the_fittest_of_each_cluster():
+    # two well separated clusters: the fittest of each is chosen
+    b = [[0, 0], [0.1, 0], [10, 10], [10.1, 10]]
+    chosen, messages = select_tasks(_elites(b, [0.1, 0.9, 0.5, 0.2]), 2, "euclidean", "so", 0)
+    assert sorted(chosen) == [1, 2] and messages == []
+
+
+def test_select_tasks_mo_breaks_fitness_ties_by_size():
+    b = [[0, 0], [0.1, 0]]
+    chosen, _ = select_tasks(_elites(b, [0.5, 0.5], size=[7, 3]), 1, "euclidean", "mo", 0)
+    assert chosen == [1]
+    chosen, _ = select_tasks(_elites(b, [0.5, 0.5], size=[7, 3]), 1, "euclidean", "so", 0)
+    assert chosen == [0]
+
+
+def test_select_tasks_fills_up_when_clusters_are_empty_or_repeat_solutions():
+    # the same solution is elite in several archives (bootstrap): 4 entries, 3 distinct ids,
+    # and a duplicated behaviour, so K-means cannot give 3 clusters with distinct winners
+    b = [[0, 0], [0, 0], [0, 0], [5, 5]]
+    elites = _elites(b, [0.9, 0.8, 0.7, 0.1], sid=[7, 7, 8, 9])
+    chosen, messages = select_tasks(elites, 3, "euclidean", "so", 0)
+    assert sorted(chosen) == [7, 8, 9]
+    assert any("filled the task set" in m for m in messages)
+
+
+def test_select_tasks_with_too_few_elites_says_so():
+    chosen, messages = select_tasks(_elites([[0, 0], [1, 1]], [0.2, 0.3]), 5, "euclidean", "so", 0)
+    assert sorted(chosen) == [0, 1]
+    assert any("next generation has 2 tasks instead of 5" in m for m in messages)
+
+
+def test_a_short_task_set_is_written_to_the_run_log(tmp_path):
+    # one cell per task and a tiny budget: the bootstrap puts the same generation-0 solutions
+    # into many archives, so generation 2 has fewer distinct elites than tasks
+    store = run(tmp_path, n_gen=2, n_cell=1, budget=3, n_init=1)
+    distinct = {sid for _, _, sid, *_ in store.elites(2)}
+    assert len(distinct) < 10
+    assert sorted(store.tasks(2)) == sorted(distinct)
+    log = [m for g, m in store.events() if g == 2]
+    assert f"only {len(distinct)} distinct elites: the next generation has {len(distinct)} " \
+           "tasks instead of 10" in log
+
+
+def test_a_generation_without_elites_stops_the_run_with_a_clear_error(tmp_path):
+    from game.coevolution import RunError
+
+    with pytest.raises(RunError, match="^generation 1 produced no valid elites, so no tasks"):
+        run(tmp_path, n_gen=2, budget=0)
+
+
+class Flaky(__import__("game_blotto").Duel):
+    """Blotto where a duel 'blows up' when Red puts over 60 % on the first field."""
+
+    def evaluate(self, matchups):
+        out = super().evaluate(matchups)
+        return [Outcome.invalid("blew up") if m.red[0] > 0.6 else o
+                for m, o in zip(matchups, out, strict=True)]
+
+
+@pytest.fixture
+def flaky():
+    class P:
+        @hookimpl
+        def register_evaluators(register):
+            register("flaky", Flaky, options={"fields": 5})
+
+    plugins.register_plugin(P, "flaky-plugin")
+    yield
+    plugins.unregister_plugin("flaky-plugin")
+
+
+def test_invalid_outcomes_are_counted_and_never_inserted(tmp_path, flaky):
+    store = run(tmp_path, n_gen=1, budget=300, components={"evaluator": "flaky"}, store_all=True)
+    row = store.generation_rows()[1]
+    assert row["evaluations"] == 300
+    assert row["invalid"] > 0
+    assert row["summary"]["invalid_reasons"] == {"blew up": row["invalid"]}
+    invalid = {sid for sid, v in store.conn.execute(
+        "SELECT solution_id, valid FROM evaluations") if not v}
+    assert len(invalid) == row["invalid"]
+    elite_ids = {sid for _, _, sid, *_ in store.elites(1)}
+    assert not invalid & elite_ids
+    for sid in elite_ids:
+        assert store.solution(sid)["genome"][0] <= 0.6
+
+
+def test_progress_is_reported(tmp_path):
+    class Recorder(Reporter):
+        def __init__(self):
+            self.calls = []
+
+        def start_search(self, generation, side, budget, capacity, done):
+            self.calls.append(("search", generation, side, budget, capacity))
+
+        def update_search(self, evaluations, elites, invalid):
+            self.calls.append(("batch", evaluations))
+
+        def start_tournament(self, generation, total, done):
+            self.calls.append(("tournament", generation, total))
+
+    r = Recorder()
+    run(tmp_path, n_gen=1, budget=40, reporter=r)
+    assert r.calls[0] == ("search", 1, "red", 40, 50)
+    assert [c[1] for c in r.calls if c[0] == "batch"] == [16, 32, 40]
+    assert r.calls[-1] == ("tournament", 1, 100)
