@@ -155,7 +155,7 @@ class ReferenceGrowing:
             others = [i for i in range(n) if i not in (j, k)]
             dj = min((pair[j, i] for i in others), default=math.inf)
             dk = min((pair[k, i] for i in others), default=math.inf)
-            drop = k if dk < dj else j
+            drop = j if dj < dk else k
             self.cells[drop] = new
             for i, cell in enumerate(self.cells):
                 e = cell["elite"][3][None]
@@ -429,10 +429,11 @@ def test_nearest_centroid_and_closest_pair_ties_go_to_the_lowest_index():
     a = grown([[0, 0], [2, 0]])  # n_cell 2, dmin 2
     assert add(a, [1, 0], fitness=1.0, sid=5).tolist() == [IMPROVED]
     assert a.elites().solution_id.tolist() == [5, 1]
-    # two pairs at dmin (0,1) and (2,3): the pair (0, 1) is used; 0 and 1 tie on the rest: drop 0
+    # two pairs at dmin (0,1) and (2,3): the pair (0, 1) is used; 0 and 1 tie on the rest:
+    # drop 1, as the paper's pseudocode does (k <- j only if d_j < d_k)
     b = grown([[0, 0], [1, 0], [0, 10], [1, 10]])
     add(b, [20, 20], sid=9)
-    assert b.centroids(0).tolist() == [[20, 20], [1, 0], [0, 10], [1, 10]]
+    assert b.centroids(0).tolist() == [[0, 0], [20, 20], [0, 10], [1, 10]]
 
 
 def test_duplicates_found_cells_while_filling_and_never_grow_a_full_archive():
@@ -441,8 +442,9 @@ def test_duplicates_found_cells_while_filling_and_never_grow_a_full_archive():
     assert a.min_centroid_distance(0) == 0
     assert add(a, [1, 1], fitness=1.0, sid=9).tolist() == [IMPROVED]  # d == dmin == 0
     assert a.elites().solution_id.tolist() == [9, 1, 2]
-    assert add(a, [2, 1], sid=10).tolist() == [NEW_CELL]  # 1 > 0: grows, drops cell 0 (tie)
-    assert a.centroids(0).tolist() == [[2, 1], [1, 1], [1, 1]]
+    assert add(a, [2, 1], sid=10).tolist() == [NEW_CELL]  # 1 > 0: grows, drops cell 1 (tie)
+    assert a.centroids(0).tolist() == [[1, 1], [2, 1], [1, 1]]
+    assert a.elites().solution_id.tolist() == [9, 10, 2]
 
 
 def test_n_cell_1_never_grows():
@@ -455,13 +457,13 @@ def test_n_cell_1_never_grows():
     assert a.min_centroid_distance(0) == math.inf
 
 
-def test_n_cell_2_always_replaces_cell_0_on_growth():
+def test_n_cell_2_always_replaces_cell_1_on_growth():
     a = grown([[0, 0], [1, 0]])
     add(a, [5, 0], sid=7)  # 4 > 1
-    assert a.centroids(0).tolist() == [[5, 0], [1, 0]]
-    add(a, [-9, 0], sid=8)  # 10 > 4: the only pair ties again: cell 0 goes
-    assert a.centroids(0).tolist() == [[-9, 0], [1, 0]]
-    assert a.elites().solution_id.tolist() == [8, 1]
+    assert a.centroids(0).tolist() == [[0, 0], [5, 0]]
+    add(a, [-9, 0], sid=8)  # 9 > 5: the only pair ties again: cell 1 goes
+    assert a.centroids(0).tolist() == [[0, 0], [-9, 0]]
+    assert a.elites().solution_id.tolist() == [0, 8]
 
 
 @pytest.mark.parametrize(
@@ -656,7 +658,7 @@ def test_hole_repair_right_after_a_resume():
     assert b.elites().solution_id.tolist() == [0, 22, 2]
 
 
-@pytest.mark.parametrize(("metric", "n_cell"), [("cosine", 4), ("euclidean", 8)])
+@pytest.mark.parametrize(("metric", "n_cell"), [("cosine", 8), ("euclidean", 8)])
 def test_resume_just_before_each_hole_repair_of_a_long_run(metric, n_cell):
     # an expanding cloud and rising fitness: elites sit near cell borders and get stolen
     rng = np.random.default_rng(2)
@@ -673,25 +675,25 @@ def test_resume_just_before_each_hole_repair_of_a_long_run(metric, n_cell):
     }
     cfg = dict(n_task=2, n_cell=n_cell, dim=2, metric=metric, fitness="so")
     whole = GrowingArchive(**cfg)
-    expected, steals = [], []
+    expected, steals = [], {}
     for i in range(n):
-        before = whole.elites()
-        expected.append(add_rows(whole, rows, i, i + 1)[0])
-        after = whole.elites()
         t = int(task[i])
-        if expected[-1] == NEW_CELL and len(before) == len(after):
-            same_centroid = (before.behaviour == after.behaviour).all(axis=1) | (
-                before.solution_id != after.solution_id
-            )
-            kept = (before.task == t) & (before.solution_id != after.solution_id)
-            if np.count_nonzero(kept) > 1 and same_centroid.all():
-                steals.append(i)  # growth that also changed another cell's elite
+        el0, c0 = whole.elites(), whole.centroids(t)
+        expected.append(add_rows(whole, rows, i, i + 1)[0])
+        el1, c1 = whole.elites(), whole.centroids(t)
+        if expected[-1] == NEW_CELL and len(c0) == len(c1) == n_cell:
+            unchanged = (c0 == c1).all(axis=1)
+            new_elite = el0.solution_id[el0.task == t] != el1.solution_id[el1.task == t]
+            if (unchanged & new_elite).any():
+                steals[i] = el1  # this growth stole the elite of another cell
     assert len(steals) >= 2
-    for cut in steals:
+    for cut, elites_after in steals.items():
         first = GrowingArchive(**cfg)
         head = add_rows(first, rows, 0, cut)
         resumed = GrowingArchive(**cfg)
         resumed.load_state(first.state())
-        got = np.concatenate([head, add_rows(resumed, rows, cut)])
+        at_cut = add_rows(resumed, rows, cut, cut + 1)
+        np.testing.assert_array_equal(resumed.elites().solution_id, elites_after.solution_id)
+        got = np.concatenate([head, at_cut, add_rows(resumed, rows, cut + 1)])
         np.testing.assert_array_equal(got, expected)
         assert_same_elites(whole, resumed)

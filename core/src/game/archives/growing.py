@@ -28,9 +28,9 @@ Tie rules:
   grows a full archive; it competes on fitness for the lowest-index cell with that centroid;
 - closest pair: the lexicographically smallest ``(j, k)``, ``j < k``, among those at ``dmin``;
 - which member to drop: the one with the smaller nearest-other-than-partner distance; on a tie the
-  lower index ``j`` (asked for by the design brief; note that the paper's pseudocode,
-  ``k <- j if d_j < d_k else k``, drops ``k`` on a tie). With ``n_cell == 2`` there is no other
-  centroid, both values are ``inf``, so cell 0 is always the one replaced;
+  higher index ``k``, as the paper's pseudocode reads (``k <- j if d_j < d_k else k``). With
+  ``n_cell == 2`` there is no other centroid, both values are ``inf``, so cell 1 is always the
+  one replaced;
 - hole repair is strict: an elite exactly as near the new centroid as its own centroid stays;
 - fitness ties keep the incumbent (see :mod:`game.archives.base`);
 - ``n_cell == 1``: there is no pair (``dmin = inf``), the archive never grows, only fitness.
@@ -218,7 +218,7 @@ class GrowingArchive(Archive):
         dj = row_j[row_j.argmin()]  # argmin + index: cheaper than .min() on small rows
         dk = row_k[row_k.argmin()]
         P[j, k] = P[k, j] = djk
-        s = k if dk < dj else j  # drop the one closer to the rest; tie: the lower index j
+        s = j if dj < dk else k  # drop the one closer to the rest; tie: k, as in the paper
         v = r  # b's distances to the centroids: the new row of the pair matrix
         v[s] = _INF
 
