@@ -1,7 +1,6 @@
 """Tests load only the plugins they name: never what happens to be installed on the host."""
 
 import pytest
-
 from game import plugins
 
 

@@ -6,9 +6,6 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
-
 from game.archives import (
     ARCHIVES,
     IMPROVED,
@@ -20,6 +17,8 @@ from game.archives import (
     SingleArchive,
     distances,
 )
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 TOL = 1e-5  # float32 rounding between matrix-vector (archive) and matrix-matrix (distances)
 PROPS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])

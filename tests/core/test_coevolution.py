@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from game import hookimpl, plugins
 from game.archives import Elites
 from game.coevolution import Game, Reporter, select_tasks, side_of

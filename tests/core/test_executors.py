@@ -4,7 +4,6 @@ import os
 
 import numpy as np
 import pytest
-
 from game.executors import (
     EvaluationError,
     EvaluationJob,

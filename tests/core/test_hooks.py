@@ -7,7 +7,6 @@ import click
 import numpy as np
 import pytest
 from click.testing import CliRunner
-
 from game import hookimpl, hookspecs, plugins
 from game.config import build, resolve
 

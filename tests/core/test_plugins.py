@@ -4,7 +4,6 @@ import json
 
 import pytest
 from click.testing import CliRunner
-
 from game import hookimpl, plugins
 from game.cli import cli
 

@@ -48,13 +48,15 @@ class RichReporter(Reporter):
 
     def start_tournament(self, generation, total, done):
         """A tournament starts."""
+        self.generation, self.total = generation, total
+        self.progress.update(self.gen_task, completed=generation - 1)
         self._reset(f"gen {generation} tournament", total, done, "")
 
     def update_tournament(self, done):
-        """After each tournament batch."""
+        """After each tournament batch; the generation is complete with its tournament."""
         self.progress.update(self.work, completed=done)
-        if done >= self.progress.tasks[-1].total:
-            self.progress.advance(self.gen_task)
+        if done >= self.total:
+            self.progress.update(self.gen_task, completed=self.generation)
 
     def log(self, message):
         """Print a line above the bars."""

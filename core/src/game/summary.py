@@ -54,12 +54,14 @@ def summarise(store: RunStore) -> dict[str, Any]:
 
 def print_summary(summary: dict[str, Any]) -> None:
     """Print a summary as a Rich table."""
+    from rich import box
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title=f"{summary['plugin']} run ({summary['status']})")
-    for col in ("gen", "side", "phase", "tasks", "best", "mean", "elites", "evals", "invalid",
-                "duels", "seconds"):
+    table = Table(title=f"{summary['plugin']} run ({summary['status']})", box=box.SIMPLE_HEAD,
+                  pad_edge=False, collapse_padding=True)
+    for col in ("gen", "side", "phase", "tasks", "best", "mean", "elites", "evals", "inv",
+                "duels", "s"):
         table.add_column(col, justify="right")
 
     def fmt(x: Any) -> str:
@@ -71,7 +73,7 @@ def print_summary(summary: dict[str, Any]) -> None:
         table.add_row(
             str(g["generation"]), g["side"], g["phase"], str(len(g["tasks"])),
             fmt(g["best_fitness"]), fmt(g["mean_fitness"]), fmt(g["num_elites"]),
-            str(g["evaluations"]), str(g["invalid"]), str(g["tournament_duels"]), fmt(seconds),
+            str(g["evaluations"]), str(g["invalid"]), str(g["tournament_duels"]), f"{seconds:.1f}",
         )
     console = Console()
     console.print(table)

@@ -228,6 +228,10 @@ class Archive:
         self.seed = int(seed)
         self._cosine = self.metric == "cosine"
         self._alloc_elites(self.n_cell)
+        self._setup(**options)
+
+    def _setup(self, **options: Any) -> None:
+        """Subclasses allocate their own arrays here, from their validated ``options``."""
 
     def _alloc_elites(self, n_cell: int) -> None:
         shape = (self.n_task, n_cell)

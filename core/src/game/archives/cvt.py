@@ -51,21 +51,8 @@ class CVTArchive(Archive):
     kind = "cvt"
     _OPTIONS = ("fit_size", "n_init")
 
-    def __init__(
-        self,
-        *,
-        n_task: int,
-        n_cell: int,
-        dim: int,
-        metric: str,
-        fitness: str,
-        seed: int = 0,
-        **options: Any,
-    ):
-        super().__init__(
-            n_task=n_task, n_cell=n_cell, dim=dim, metric=metric, fitness=fitness, seed=seed,
-            **options,
-        )
+    def _setup(self, **options: Any) -> None:
+        """Allocate this archive's own arrays (called by ``Archive.__init__``)."""
         fit_size = options.get("fit_size", max(10 * self.n_cell, 100))
         if isinstance(fit_size, bool) or not isinstance(fit_size, int | np.integer):
             raise ValueError(

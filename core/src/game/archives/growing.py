@@ -70,21 +70,8 @@ class GrowingArchive(Archive):
 
     kind = "growing"
 
-    def __init__(
-        self,
-        *,
-        n_task: int,
-        n_cell: int,
-        dim: int,
-        metric: str,
-        fitness: str,
-        seed: int = 0,
-        **options: Any,
-    ):
-        super().__init__(
-            n_task=n_task, n_cell=n_cell, dim=dim, metric=metric, fitness=fitness, seed=seed,
-            **options,
-        )
+    def _setup(self, **options: Any) -> None:
+        """Allocate this archive's own arrays (called by ``Archive.__init__``)."""
         T, N, D = self.n_task, self.n_cell, self.dim
         self._craw = np.zeros((T, N, D), dtype=_F32)  # centroid as given (= backup behaviour)
         self._cu = np.zeros((T, N, D), dtype=_F32) if self._cosine else self._craw
