@@ -116,3 +116,34 @@ def test_resume_of_a_complete_run_changes_nothing(tmp_path):
     assert result.returncode == 0
     assert "already complete" in result.stdout
     assert _content(out) == before
+
+
+@pytest.mark.slow
+def test_repeated_kills_at_random_moments_still_give_the_uninterrupted_result(tmp_path):
+    import random
+
+    reference = tmp_path / "reference"
+    subprocess.run([*GAME, "run", *ARGS, "--out", str(reference)], env=_env(), check=True,
+                   capture_output=True)
+    killed = tmp_path / "killed"
+    rng = random.Random(3)
+    first = [*GAME, "run", *ARGS, "--out", str(killed)]
+    resume = [*GAME, "run", "--resume", str(killed), "--executor", "serial", "--quiet"]
+    kills = 0
+    for attempt in range(30):
+        proc = subprocess.Popen(first if attempt == 0 else resume, env=_env(),
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            out, err = proc.communicate(timeout=rng.uniform(0.8, 2.0))
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGKILL)
+            proc.communicate()
+            kills += 1
+            continue
+        assert proc.returncode == 0, err
+        if "run complete" in out or "already complete" in out:
+            break
+    else:
+        pytest.fail("the run never completed")
+    assert kills >= 2
+    assert _content(killed) == _content(reference)
