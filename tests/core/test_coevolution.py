@@ -254,3 +254,46 @@ def test_progress_is_reported(tmp_path):
     assert r.calls[0] == ("search", 1, "red", 40, 50)
     assert [c[1] for c in r.calls if c[0] == "batch"] == [16, 32, 40]
     assert r.calls[-1] == ("tournament", 1, 100)
+
+
+class Crash(Exception):
+    pass
+
+
+@pytest.mark.parametrize("archive, fitness", [("growing", "so"), ("growing", "mo"),
+                                              ("cvt", "so"), ("single", "diversity")])
+def test_a_crash_inside_a_generation_resumes_exactly_with_every_archive(tmp_path, archive,
+                                                                         fitness):
+    from game.executors import SerialExecutor
+
+    calls = {"n": 0, "limit": 48}  # gen 1: 25 search + 13 tournament batches; then gen 2
+
+    class Crashing(SerialExecutor):
+        def map(self, matchups):
+            calls["n"] += 1
+            if calls["n"] == calls["limit"]:
+                raise Crash()
+            return super().map(matchups)
+
+    class P:
+        @hookimpl
+        def register_executors(register):
+            register("crashing", Crashing)
+
+    plugins.register_plugin(P, "crashing-plugin")
+    try:
+        settings = dict(n_gen=3, budget=200, batch_size=8, checkpoint_every=24, archive=archive,
+                        fitness=fitness, seed=9)
+        reference = content(run(tmp_path, "reference", **settings))
+        config = resolve("blotto", overrides=settings)
+        store = RunStore.create(tmp_path / "crashed", {"config": config.to_dict()})
+        with pytest.raises(Crash):
+            Game(config, store, executor="crashing").run()
+        # the crash came inside generation 2's search, after some of its checkpoints
+        assert store.generation_rows()[-1]["phase"] == "search"
+        assert store.load_checkpoint(2)["evaluations"] >= 24
+        calls["limit"] = -1
+        Game(config, RunStore.open(tmp_path / "crashed"), executor="crashing").run()
+        assert content(RunStore.open(tmp_path / "crashed")) == reference
+    finally:
+        plugins.unregister_plugin("crashing-plugin")

@@ -17,7 +17,7 @@ import click
 
 from . import __version__
 from .components import IncompatibleComponents
-from .config import ConfigError, RunConfig, build, load_file, parse_sets, resolve
+from .config import KIND, ConfigError, RunConfig, build, load_file, parse_sets, resolve
 from .plugins import PluginError, plugin_manager, registry
 from .store import RunStore, StoreError
 
@@ -127,8 +127,7 @@ def _versions(config: RunConfig) -> dict[str, str]:
     used = {reg.get("domains", config.plugin).plugin}
     for key, name in config.components.items():
         if name is not None:
-            kind = "search_spaces" if key == "search_space" else key + "s"
-            used.add(reg.get(kind, name).plugin)
+            used.add(reg.get(KIND[key], name).plugin)
     versions = {"game-core": __version__}
     for info in reg.plugins:
         if info.name in used:

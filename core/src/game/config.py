@@ -40,6 +40,8 @@ CORE_DEFAULTS: dict[str, Any] = {
 }
 FITNESS_MODES = ("so", "mo", "diversity")
 COMPONENT_KEYS = ("search_space", "variation", "evaluator", "renderer", "descriptor")
+#: the registry kind of each ``components.*`` key
+KIND = {key: ("search_spaces" if key == "search_space" else key + "s") for key in COMPONENT_KEYS}
 TABLES = ("domain", "descriptor", "components")
 
 #: The paper's variants, each only configuration (DESIGN.md section 1).
@@ -226,7 +228,7 @@ def resolve(
         if not isinstance(name, str):
             raise ConfigError(f"components.{key} must be a component name, got {name!r}")
         try:
-            reg.get(key + "s" if key != "search_space" else "search_spaces", name)
+            reg.get(KIND[key], name)
         except PluginError as exc:
             raise ConfigError(str(exc)) from None
 
@@ -259,8 +261,7 @@ def resolve(
     domain_defaults: dict[str, Any] = {}
     for key in ("search_space", "variation", "evaluator", "renderer"):
         if components[key] is not None:
-            kind = "search_spaces" if key == "search_space" else key + "s"
-            domain_defaults.update(reg.get(kind, components[key]).options)
+            domain_defaults.update(reg.get(KIND[key], components[key]).options)
     for key, value in domain.options.items():
         if key not in domain_defaults:
             raise ConfigError(
@@ -309,8 +310,7 @@ def build(config: RunConfig) -> Components:
         if name is None:
             made[key] = None
             continue
-        kind = "search_spaces" if key == "search_space" else key + "s"
-        component = reg.get(kind, name)
+        component = reg.get(KIND[key], name)
         table = config.descriptor if key == "descriptor" else config.domain
         options = {k: v for k, v in table.items() if k in component.options}
         try:
