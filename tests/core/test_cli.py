@@ -60,7 +60,7 @@ def test_same_seed_same_summary_different_seed_different_tasks(tmp_path):
     (["--plugin", "blotto", "--descriptor", "pixels", "--set", "descriptor.resolution=999"],
      "exceeds the frame size 64x64"),
     (["--plugin", "blotto", "--set", "domain.fields=1"], "domain.fields must be at least 2"),
-    (["--plugin", "blotto", "--executor", "ray"], "unknown executor 'ray'; choose from: process"),
+    (["--plugin", "blotto", "--executor", "ray"], "unknown executor 'ray'; choose from: dask, process, serial"),
     (["--plugin", "blotto", "--config", "missing.toml"], "cannot read config file missing.toml"),
     (["--set", "n_gen=2"], "no plugin given; choose from: blotto"),
 ])

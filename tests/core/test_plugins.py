@@ -18,7 +18,7 @@ def test_builtins_and_the_example_plugin_are_listed_as_json():
     core = data["game.builtins"]
     assert core["distribution"] == "game-core"
     assert core["components"]["archives"] == ["growing", "cvt", "single"]
-    assert core["components"]["executors"] == ["serial", "process"]
+    assert core["components"]["executors"] == ["serial", "process", "dask"]
     assert core["components"]["descriptors"] == ["features", "pixels"]
 
 

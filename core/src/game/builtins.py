@@ -25,6 +25,14 @@ def register_executors(register):
 
     register("serial", SerialExecutor, help="evaluate in this process (tests, debugging)")
     register("process", ProcessExecutor, help="a pool of worker processes, one BLAS thread each")
+    register("dask", _dask_executor, help="a Dask cluster: a new LocalCluster, or --scheduler")
+
+
+def _dask_executor(**kwargs):
+    """The dask executor, imported only when used (it needs the game-core[dask] extra)."""
+    from .dask_executor import DaskExecutor
+
+    return DaskExecutor(**kwargs)
 
 
 @hookimpl(trylast=True)

@@ -57,21 +57,27 @@ def cli() -> None:
               help="How duels are evaluated: serial, process, or a plugin's.")
 @click.option("--workers", type=click.IntRange(min=1),
               help="Worker processes (default: one per core). Results do not depend on it.")
+@click.option("--scheduler", metavar="ADDRESS|FILE",
+              help="With --executor dask: a running scheduler (tcp://HOST:PORT or a scheduler "
+                   "file); without it a LocalCluster is started.")
 @click.option("--resume", type=click.Path(file_okay=False),
               help="Continue the run in this directory from its last checkpoint.")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 def run(plugin, descriptor, search_space, variation, renderer, presets, config_file, sets, seed,
-        out, executor, workers, resume, quiet) -> None:
+        out, executor, workers, scheduler, resume, quiet) -> None:
     """Run GAME on a domain, or resume a run."""
-    from .coevolution import Game, RunError
+    from .coevolution import Game, RunError, make_executor
+    from .executors import ExecutorLost
 
+    options = {"scheduler": scheduler} if scheduler else {}
+    engine = None
     try:
         registry().get("executors", executor)
         if resume:
             given = [plugin, descriptor, search_space, variation, renderer, config_file, seed, out]
             if any(v is not None for v in given) or presets or sets:
                 fail("--resume continues a run with its stored settings; give only --resume, "
-                     "--executor, --workers and --quiet")
+                     "--executor, --workers, --scheduler and --quiet")
             store = RunStore.open(resume)
             stored = store.meta("config")
             config = resolve(stored["plugin"], file=stored)
@@ -79,6 +85,7 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
                 click.echo(f"{resume}: the run is already complete")
                 return
             comps = build(config)
+            engine = make_executor(comps, executor, workers, **options)
         else:
             overrides: dict[str, Any] = {}
             if seed is not None:
@@ -94,17 +101,19 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
                 parse_sets(sets), overrides,
             )
             comps = build(config)  # before anything is written: a bad descriptor fails here
+            engine = make_executor(comps, executor, workers, **options)
             out = out or os.path.join("runs", f"{config.plugin}-{time.strftime('%Y%m%d-%H%M%S')}")
             store = RunStore.create(out, {"config": config.to_dict(),
                                           "versions": _versions(config),
                                           "created": time.strftime("%Y-%m-%dT%H:%M:%S")})
-        store.set_meta("executor", {"name": executor, "workers": workers})
+        store.set_meta("executor", {"name": executor, "workers": workers, **options})
     except USER_ERRORS as exc:
+        if engine is not None:
+            engine.close()
         fail(str(exc))
     directory = Path(resume or out)
     reporter = None if quiet else _rich_reporter(config)
-    game = Game(config, store, executor=executor, workers=workers, reporter=reporter,
-                comps=comps)
+    game = Game(config, store, executor=engine, reporter=reporter, comps=comps)
     try:
         if reporter is not None:
             with reporter:
@@ -113,6 +122,12 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
             game.run()
     except RunError as exc:
         click.echo(f"Error: {exc}", err=True)
+        raise SystemExit(1) from None
+    except ExecutorLost as exc:
+        again = " ".join(["game run --resume", str(directory), "--executor", executor,
+                          *(["--scheduler", scheduler] if scheduler else [])])
+        click.echo(f"Error: {exc}; the run is saved up to its last checkpoint: continue it "
+                   f"with `{again}`", err=True)
         raise SystemExit(1) from None
     except KeyboardInterrupt:
         click.echo(f"\ninterrupted; continue with: game run --resume {directory}", err=True)

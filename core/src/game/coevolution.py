@@ -29,7 +29,7 @@ from typing import Any
 import attrs
 import numpy as np
 
-from .config import Components, RunConfig, build
+from .config import Components, ConfigError, RunConfig, build
 from .executors import EvaluationJob
 from .model import BLUE, RED, Matchup, Outcome, Side, canonical_json, digest, other, to_jsonable
 from .plugins import registry
@@ -209,28 +209,51 @@ def side_of(generation: int) -> Side:
     return BLUE if generation % 2 == 0 else RED
 
 
-class Game:
-    """One GAME run over a run store: starts it, or resumes it where it stopped."""
+def make_executor(comps: Components, name: str = "process", workers: int | None = None,
+                  **options: Any) -> Any:
+    """The executor ``name`` for a run's components (its job: evaluator, renderer, frames).
 
-    def __init__(self, config: RunConfig, store: RunStore, *, executor: str = "process",
+    Raises :class:`ConfigError` (one line) for an unknown executor or an option it does not
+    take.
+    """
+    factory = registry().get("executors", name).factory
+    job = EvaluationJob(comps.evaluator, comps.renderer if comps.timesteps else None,
+                        comps.timesteps)
+    try:
+        return factory(job=job, workers=workers, **options)
+    except TypeError as exc:
+        given = ", ".join(f"--{k}" for k in options) or "these options"
+        raise ConfigError(f"executor {name!r} does not take {given} ({exc})") from None
+
+
+class Game:
+    """One GAME run over a run store: starts it, or resumes it where it stopped.
+
+    ``executor`` is a registered executor name (made with ``workers`` and
+    ``executor_options`` when the run starts) or an executor object made by
+    :func:`make_executor`; either way the run closes it when it ends.
+    """
+
+    def __init__(self, config: RunConfig, store: RunStore, *, executor: Any = "process",
                  workers: int | None = None, reporter: Reporter | None = None,
-                 comps: Components | None = None):
+                 comps: Components | None = None, executor_options: dict[str, Any] | None = None):
         self.config = config
         self.store = store
-        self.executor_name = executor
+        self.executor = executor
         self.workers = workers
+        self.executor_options = dict(executor_options or {})
         self.reporter = reporter or Reporter()
         self.comps = comps or build(config)
-        self.factory = registry().get("executors", executor).factory
+        if isinstance(executor, str):
+            registry().get("executors", executor)  # unknown names fail before anything runs
 
     def run(self) -> None:
         """Run every remaining phase of every generation."""
-        comps = self.comps
-        job = EvaluationJob(comps.evaluator, comps.renderer if comps.timesteps else None,
-                            comps.timesteps)
-        executor = self.factory(job=job, workers=self.workers)
+        executor = self.executor
+        if isinstance(executor, str):
+            executor = make_executor(self.comps, executor, self.workers, **self.executor_options)
         try:
-            ctx = Context(self.config, comps, self.store, executor, self.reporter)
+            ctx = Context(self.config, self.comps, self.store, executor, self.reporter)
             self._run(ctx)
         finally:
             executor.close()

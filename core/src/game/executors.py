@@ -7,8 +7,8 @@ sent to each worker once, when the worker starts, never with every batch. Execut
 submitted, and gathered in submission order, so results never depend on timing or on the
 number of workers.
 
-Contract for executor plugins (``register_executors``): ``factory(job=job, workers=n)``
-returns an object with ``map(matchups) -> list[Outcome]`` and ``close()``; it is used as a
+Contract for executor plugins (``register_executors``): ``factory(job=job, workers=n,
+**options)`` (options such as ``scheduler`` come from the command line) returns an object with ``map(matchups) -> list[Outcome]`` and ``close()``; it is used as a
 context manager if it has ``__enter__``.
 """
 
@@ -26,6 +26,10 @@ from .components import Evaluator, Renderer
 from .model import Matchup, Outcome
 
 THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS")
+
+
+class ExecutorLost(RuntimeError):
+    """The executor lost its engine (e.g. a cluster's scheduler); the run can be resumed."""
 
 
 class EvaluationError(RuntimeError):

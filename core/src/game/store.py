@@ -107,14 +107,19 @@ class RunStore:
                 f"{directory} already holds a run; use --resume {directory} or another --out"
             )
         directory.mkdir(parents=True, exist_ok=True)
-        store = cls(path, cls._connect(path))
-        with store.conn:
-            store.conn.executescript(SCHEMA)
-            store.conn.executemany(
+        # built under a temporary name and renamed, so a run.sqlite that exists is complete
+        partial = directory / (FILENAME + ".partial")
+        partial.unlink(missing_ok=True)
+        conn = sqlite3.connect(partial)
+        with conn:
+            conn.executescript(SCHEMA)
+            conn.executemany(
                 "INSERT INTO meta (key, value) VALUES (?, ?)",
                 [(k, json.dumps(v)) for k, v in {**meta, "schema": SCHEMA_VERSION}.items()],
             )
-        return store
+        conn.close()
+        os.replace(partial, path)
+        return cls(path, cls._connect(path))
 
     @classmethod
     def open(cls, directory: str | os.PathLike[str]) -> RunStore:

@@ -1,0 +1,167 @@
+"""The dask executor on a real LocalCluster (worker processes, loopback only): same results as
+serial, a worker killed mid-batch costs only a resubmission, a lost scheduler ends the run
+with one line and --resume finishes it."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+from game.coevolution import Game  # noqa: E402
+from game.config import resolve  # noqa: E402
+from game.store import RunStore  # noqa: E402
+
+SETTINGS = {"n_gen": 2, "budget": 120, "batch_size": 16, "seed": 5, "checkpoint_every": 32}
+
+
+def content(store):
+    q = store.conn.execute
+    return {t: q(f"SELECT * FROM {t} ORDER BY 1, 2").fetchall()
+            for t in ("solutions", "tasks", "elites", "tournament")}
+
+
+def play(tmp_path, name, executor, settings=SETTINGS, **options):
+    config = resolve("blotto", overrides=settings)
+    store = RunStore.create(tmp_path / name, {"config": config.to_dict()})
+    workers = options.pop("workers", None)
+    Game(config, store, executor=executor, workers=workers, executor_options=options).run()
+    return content(store)
+
+
+@pytest.fixture
+def cluster():
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None,
+                                  silence_logs=40) as c:
+        yield c
+
+
+@pytest.mark.slow
+def test_dask_gives_the_serial_result_on_its_own_local_cluster(tmp_path):
+    assert play(tmp_path, "dask", "dask", workers=2) == play(tmp_path, "serial", "serial")
+
+
+@pytest.mark.slow
+def test_a_worker_killed_mid_batch_costs_only_a_resubmission(tmp_path, cluster):
+    settings = {**SETTINGS, "domain": {"work_ms": 15.0}}  # batches long enough to hit
+    reference = play(tmp_path, "serial", "serial", settings)
+    killed = []
+
+    def kill_a_busy_worker():
+        with distributed.Client(cluster.scheduler_address, timeout=10) as client:
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:
+                busy = [w for w, tasks in client.processing().items() if tasks]
+                if busy:
+                    pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
+                    os.kill(pid, signal.SIGKILL)
+                    killed.append(pid)
+                    return
+                time.sleep(0.01)
+
+    thread = threading.Thread(target=kill_a_busy_worker)
+    thread.start()
+    result = play(tmp_path, "dask", "dask", settings, scheduler=cluster.scheduler_address)
+    thread.join()
+    assert killed, "no worker was killed"
+    assert result == reference
+
+
+def _start_cluster(directory: Path) -> tuple[list[subprocess.Popen], Path]:
+    """A scheduler and two workers started with Dask's own commands, as the README shows."""
+    sched = directory / "scheduler.json"
+    dask = str(Path(sys.executable).with_name("dask"))
+    procs = [subprocess.Popen([dask, "scheduler", "--scheduler-file", str(sched), "--host",
+                               "127.0.0.1", "--port", "0", "--no-dashboard"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    deadline = time.monotonic() + 60
+    while not sched.exists():
+        assert time.monotonic() < deadline, "the scheduler did not start"
+        time.sleep(0.1)
+    procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", str(sched), "--host",
+                                   "127.0.0.1", "--nworkers", "2", "--nthreads", "1",
+                                   "--no-dashboard"],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    return procs, sched
+
+
+def _stop(procs):
+    for p in procs:
+        if p.poll() is None:
+            p.kill()
+        p.wait()
+
+
+@pytest.mark.slow
+def test_a_lost_scheduler_ends_the_run_in_one_line_and_resume_finishes_it(tmp_path):
+    env = {**os.environ, "GAME_LOAD_PLUGINS": "game-blotto"}
+    args = ["--plugin", "blotto", "--seed", "5", "--quiet", "--set", "n_gen=2",
+            "--set", "budget=400", "--set", "batch_size=16", "--set", "checkpoint_every=32",
+            "--set", "domain.work_ms=4.0"]
+    game = [sys.executable, "-m", "game", "run"]
+    subprocess.run([*game, *args, "--executor", "serial", "--out", str(tmp_path / "serial")],
+                   env=env, check=True, capture_output=True)
+
+    first = tmp_path / "first"
+    first.mkdir()
+    procs, sched = _start_cluster(first)
+    out = tmp_path / "run"
+    try:
+        run = subprocess.Popen([*game, *args, "--executor", "dask", "--scheduler", str(sched),
+                                "--out", str(out)], env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 120
+        while True:  # wait for a checkpoint inside generation 1, then kill the scheduler
+            assert run.poll() is None, run.communicate()
+            assert time.monotonic() < deadline, "the run made no progress"
+            if (out / "run.sqlite").exists():
+                with _open(out) as store:
+                    ckpt = store.load_checkpoint(1)
+                if ckpt and ckpt["evaluations"] >= 64:
+                    break
+            time.sleep(0.05)
+        procs[0].send_signal(signal.SIGKILL)
+        _, err = run.communicate(timeout=120)
+    finally:
+        _stop(procs)
+    assert run.returncode == 1
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: the Dask scheduler at "), err
+    assert "went away" in lines[0] and f"game run --resume {out}" in lines[0]
+
+    second = tmp_path / "second"
+    second.mkdir()
+    procs, sched = _start_cluster(second)
+    try:
+        done = subprocess.run([*game, "--resume", str(out), "--executor", "dask", "--scheduler",
+                               str(sched), "--quiet"], env=env, capture_output=True, text=True,
+                              timeout=300)
+    finally:
+        _stop(procs)
+    assert done.returncode == 0, done.stderr
+    shown = [json.loads(subprocess.run([sys.executable, "-m", "game", "show", str(d), "--json"],
+                                       env=env, check=True, capture_output=True,
+                                       text=True).stdout)
+             for d in (tmp_path / "serial", out)]
+    for s in shown:
+        s.pop("timings")
+    assert shown[0] == shown[1]
+
+
+class _open:
+    def __init__(self, path):
+        self.store = RunStore.open(path)
+
+    def __enter__(self):
+        return self.store
+
+    def __exit__(self, *exc):
+        self.store.close()
