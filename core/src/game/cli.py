@@ -194,6 +194,20 @@ def show(directory, as_json) -> None:
     print_summary(summary)
 
 
+def _add_analysis_commands() -> None:
+    from .analysis.commands import analyze, compare, lineage
+
+    for command in (analyze, lineage, compare):
+        cli.add_command(command)
+    try:
+        from .analysis.report_cli import replay, report
+    except ImportError:  # written separately; absent in a partial install
+        return
+    cli.add_command(replay)
+    cli.add_command(report)
+
+
+_add_analysis_commands()
 _commands_added = False
 
 

@@ -16,7 +16,8 @@ The ``register`` callable each hook receives:
   component accepts to its default (the type of the default is the option's type);
 - ``register_archives``, ``register_executors``: ``register(name, factory, help="")``;
 - ``register_domains``: ``register(name, *, search_space, variation, evaluator,
-  renderer=None, descriptors, options=None, config=None, presets=None, help="")``, naming
+  renderer=None, descriptors, options=None, config=None, presets=None, help="",
+  score=None)``, naming
   registered components; each component receives, as keyword arguments, the ``domain.*``
   options it declared itself; the domain's ``options`` override those defaults for this
   domain (every key must be declared by one of its components); ``config`` the core settings it recommends (e.g. a smaller budget), ``presets`` named
@@ -97,6 +98,17 @@ class Domain:
     config: Mapping[str, Any] = attrs.field(factory=dict)
     presets: Mapping[str, Mapping[str, Any]] = attrs.field(factory=dict)
     help: str = ""
+    score: Callable[[float, float], float] | None = None
+
+    def red_score(self, fitness_red: float, fitness_blue: float) -> float:
+        """Red's score in [0, 1] for a duel (Blue's is 1 minus it), for Elo and QD-scores.
+
+        The domain's ``score`` when it registered one, else 1 / 0.5 / 0 as Red's fitness is
+        above, equal to or below Blue's.
+        """
+        if self.score is not None:
+            return float(self.score(fitness_red, fitness_blue))
+        return 1.0 if fitness_red > fitness_blue else 0.5 if fitness_red == fitness_blue else 0.0
 
 
 @attrs.frozen

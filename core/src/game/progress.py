@@ -11,13 +11,15 @@ from .coevolution import Reporter
 class RichReporter(Reporter):
     """Shows the run's progress on stderr; use as a context manager."""
 
-    def __init__(self, n_gen: int):
+    def __init__(self, n_gen: int | None):
+        """``n_gen``: the generations bar's length (None: no generations bar)."""
         self.console = Console(stderr=True)
         self.progress = Progress(
             TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
             TextColumn("{task.fields[info]}"), TimeElapsedColumn(), console=self.console,
         )
-        self.gen_task = self.progress.add_task("generations", total=n_gen, info="")
+        self.gen_task = (None if n_gen is None else
+                         self.progress.add_task("generations", total=n_gen, info=""))
         self.work = None
         self.capacity = 1
 
@@ -35,8 +37,7 @@ class RichReporter(Reporter):
 
     def start_search(self, generation, side, budget, capacity, done):
         """A generation's search starts."""
-        self.progress.update(self.gen_task, completed=generation - 1,
-                             info=f"gen {generation} ({side})")
+        self._generation(generation - 1, info=f"gen {generation} ({side})")
         self.capacity = max(1, capacity)
         self._reset(f"gen {generation} {side} evaluations", budget, done, "")
 
@@ -49,14 +50,19 @@ class RichReporter(Reporter):
     def start_tournament(self, generation, total, done):
         """A tournament starts."""
         self.generation, self.total = generation, total
-        self.progress.update(self.gen_task, completed=generation - 1)
-        self._reset(f"gen {generation} tournament", total, done, "")
+        self._generation(generation - 1)
+        label = f"gen {generation} tournament" if generation else "tournament"
+        self._reset(label, total, done, "")
 
     def update_tournament(self, done):
         """After each tournament batch; the generation is complete with its tournament."""
         self.progress.update(self.work, completed=done)
         if done >= self.total:
-            self.progress.update(self.gen_task, completed=self.generation)
+            self._generation(self.generation)
+
+    def _generation(self, completed: int, **fields) -> None:
+        if self.gen_task is not None:
+            self.progress.update(self.gen_task, completed=completed, **fields)
 
     def log(self, message):
         """Print a line above the bars."""

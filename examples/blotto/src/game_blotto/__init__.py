@@ -175,4 +175,5 @@ def register_domains(register):
         descriptors=["features", "pixels"],
         config={"n_gen": 4, "n_task": 10, "n_cell": 5, "budget": 1000, "n_init": 20},
         help="continuous Colonel Blotto: split troops over battlefields (example domain)",
+        score=lambda fitness_red, fitness_blue: fitness_red,  # the share of fields Red won
     )

@@ -1,0 +1,247 @@
+"""Analysis of runs, as the paper measures them (section "Measures" and the case studies).
+
+:func:`analyze` plays (or reuses) the intergenerational tournament of a run and computes, per
+generation and side: Elo (:mod:`.elo`), coverage and QD-score on a 2-D PCA grid, the share of
+new ranking vectors (open-endedness), solution size and behavioural complexity
+(:mod:`.measures`); optionally seed robustness. The result is stored as JSON in the run store
+(meta key ``analysis``) and the 2-D points in ``analysis_points``; everything reads the run
+store only.
+
+Behavioural complexity needs action counts: a domain reports them as the features
+``actions_red`` and ``actions_blue`` (counts per action type, over the duel).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from typing import Any
+
+import numpy as np
+
+from ..coevolution import Reporter
+from ..plugins import registry
+from ..store import RunStore
+from . import measures
+from .elo import elo_ratings
+from .tournament import (
+    AnalysisError,
+    Tournament,
+    behaviours,
+    parse_generations,
+    play,
+    run_config,
+    scores,
+)
+
+__all__ = ["AnalysisError", "analyze", "tournament_points", "parse_generations"]
+
+POINTS_SCHEMA = """
+CREATE TABLE IF NOT EXISTS analysis_points (
+    tag TEXT NOT NULL, red_id INTEGER NOT NULL, blue_id INTEGER NOT NULL,
+    x REAL NOT NULL, y REAL NOT NULL, PRIMARY KEY (tag, red_id, blue_id));
+"""
+
+
+def _per_gen(gens: dict[int, np.ndarray], values: np.ndarray) -> dict[str, float]:
+    return {str(g): float(np.mean(values[idx])) if len(idx) else float("nan")
+            for g, idx in sorted(gens.items())}
+
+
+def project(stores_and_tournaments: list[tuple[RunStore, Tournament]], seed: int = 0,
+            sample: int = measures.PCA_SAMPLE) -> tuple[list[np.ndarray], measures.Projection]:
+    """One PCA over the behaviours of every given tournament; ``(R, B, 2)`` points in [0, 1]
+    (NaN where invalid) for each, and the projection."""
+    rng = np.random.default_rng(seed)
+    picks = []
+    total = sum(int(t.valid.sum()) for _, t in stores_and_tournaments)
+    share = min(1.0, sample / max(total, 1))
+    for _, t in stores_and_tournaments:
+        idx = np.argwhere(t.valid)
+        keep = idx[rng.random(len(idx)) < share] if share < 1 else idx
+        picks.append({(int(i), int(j)) for i, j in keep})
+    fit = [x for (store, t), only in zip(stores_and_tournaments, picks, strict=True)
+           for _, _, x in behaviours(store, t, only=only)]
+    if not fit:
+        raise AnalysisError("the tournament has no valid duel with a behaviour")
+    proj = measures.Projection(np.concatenate(fit), seed=seed)
+    out = []
+    for store, t in stores_and_tournaments:
+        pts = np.full((*t.valid.shape, 2), np.nan)
+        for rows, cols, x in behaviours(store, t):
+            pts[rows, cols] = proj.transform(x)
+        out.append(pts)
+    proj.fit_scale(np.concatenate([p.reshape(-1, 2) for p in out]))
+    return [proj.scale(p) for p in out], proj
+
+
+def side_measures(t: Tournament, s: np.ndarray, points: np.ndarray | None, raw2d: bool,
+                  bins: int, bin_size: float) -> dict[str, dict[str, dict[str, float]]]:
+    """Coverage, QD-score and novelty per generation for both sides of one tournament."""
+    out: dict[str, dict[str, dict[str, float]]] = {"coverage": {}, "qd_score": {}, "novelty": {}}
+    for side, gens, mine in (("red", t.red_gens, s), ("blue", t.blue_gens, 1.0 - s.T)):
+        out["novelty"][side] = {str(g): v for g, v in measures.novelty(mine, gens).items()}
+        if points is None:
+            continue
+        pts = points if side == "red" else points.transpose(1, 0, 2)
+        cov, qd = {}, {}
+        for g, rows in sorted(gens.items()):
+            xy = pts[rows].reshape(-1, 2)
+            val = mine[rows].reshape(-1)
+            ok = np.isfinite(xy).all(axis=1) & np.isfinite(val)
+            if raw2d:
+                cells = measures.bin_cells(xy[ok], bin_size)
+                n_cells = int(np.ceil(1 / bin_size)) ** 2
+            else:
+                cells = measures.grid_cells(xy[ok], bins)
+                n_cells = bins * bins
+            cov[str(g)], qd[str(g)] = measures.coverage_qd(cells, val[ok], n_cells)
+        out["coverage"][side], out["qd_score"][side] = cov, qd
+    return out
+
+
+def analyze(store: RunStore, generations: list[int] | None = None, *, executor: str = "serial",
+            workers: int | None = None, bins: int = 100, bin_size: float = 0.1,
+            robustness_seed: int | None = None, reporter: Reporter | None = None
+            ) -> dict[str, Any]:
+    """Play (or reuse) the intergenerational tournament and compute the paper's measures.
+
+    Args:
+        store: the run.
+        generations: generations of both sides in the tournament (default: 1..n_gen).
+        executor, workers: how missing duels are evaluated.
+        bins: PCA grid resolution (cells per axis).
+        bin_size: cell side for 2-D descriptors, binned directly on their raw values.
+        robustness_seed: also replay the tournament with this duel seed and report the
+            change (mean and mean absolute fitness change, Spearman of the Elo ratings).
+        reporter: progress of the tournament.
+
+    Returns:
+        The analysis as JSON-compatible data (also stored in meta key ``analysis``).
+    """
+    from scipy.stats import spearmanr
+
+    config = run_config(store)
+    domain = registry().get("domains", config.plugin)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    t = play(store, generations, executor=executor, workers=workers, reporter=reporter)
+    timings["tournament"] = time.perf_counter() - t0
+    gens_used = sorted({*t.red_gens, *t.blue_gens})
+    s = scores(t, domain)
+
+    t0 = time.perf_counter()
+    r_elo, b_elo = elo_ratings(np.nan_to_num(s), mask=t.valid)
+    timings["elo"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    from ..config import build
+
+    dim = build(config).descriptor.dim
+    raw2d = dim == 2
+    if raw2d:
+        pts = np.full((*t.valid.shape, 2), np.nan)
+        for rows, cols, x in behaviours(store, t):
+            pts[rows, cols] = x
+        explained = None
+    else:
+        (pts,), proj = project([(store, t)])
+        explained = proj.explained_variance_ratio
+    timings["projection"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    per_side = side_measures(t, s, pts, raw2d, bins, bin_size)
+    timings["coverage_novelty"] = time.perf_counter() - t0
+
+    sizes = dict(store.conn.execute(
+        f"SELECT id, size FROM solutions WHERE id IN ({','.join('?' * (len(t.red_ids) + len(t.blue_ids)))})",
+        [*map(int, t.red_ids), *map(int, t.blue_ids)]))
+    size = {"red": _per_gen(t.red_gens, np.array([sizes[int(i)] for i in t.red_ids])),
+            "blue": _per_gen(t.blue_gens, np.array([sizes[int(i)] for i in t.blue_ids]))}
+    complexity = _complexity(t)
+
+    result: dict[str, Any] = {
+        "generations": {"red": sorted(t.red_gens), "blue": sorted(t.blue_gens)},
+        "elo": {"red": _per_gen(t.red_gens, r_elo), "blue": _per_gen(t.blue_gens, b_elo)},
+        **per_side,
+        "size": size,
+        "complexity": complexity,
+        "ratings": {**{str(int(i)): float(v) for i, v in zip(t.red_ids, r_elo, strict=True)},
+                    **{str(int(i)): float(v) for i, v in zip(t.blue_ids, b_elo, strict=True)}},
+        "pca": None if raw2d else {"explained_variance_ratio": explained},
+        "grid": {"bin_size": bin_size} if raw2d else {"bins": bins},
+        "duels": int(t.valid.size),
+        "invalid_duels": int((~t.valid).sum()),
+        "seed_robustness": None,
+    }
+    if robustness_seed is not None:
+        t2 = play(store, gens_used, tag=f"seed-{robustness_seed}", seed=robustness_seed,
+                  executor=executor, workers=workers, reporter=reporter)
+        both = t.valid & t2.valid
+        r2, b2 = elo_ratings(np.nan_to_num(scores(t2, domain)), mask=t2.valid)
+        rho = spearmanr(np.concatenate([r_elo, b_elo]), np.concatenate([r2, b2])).statistic
+        robust: dict[str, Any] = {"seed": robustness_seed, "elo_spearman": float(rho),
+                                  "duels_valid_in_both": int(both.sum())}
+        for side, (a, b) in (("red", (t.fitness_red, t2.fitness_red)),
+                             ("blue", (t.fitness_blue, t2.fitness_blue))):
+            delta = (b - a)[both]
+            robust[f"mean_fitness_change_{side}"] = float(delta.mean()) if delta.size else None
+            robust[f"mean_absolute_fitness_change_{side}"] = (
+                float(np.abs(delta).mean()) if delta.size else None)
+        result["seed_robustness"] = robust
+    result["timings"] = {k: round(v, 4) for k, v in timings.items()}
+    _store_points(store, t, pts)
+    store.set_meta("analysis", result)
+    return result
+
+
+def _complexity(t: Tournament) -> dict[str, dict[str, float]] | None:
+    """Mean entropy of each side's action counts per generation (None without action counts)."""
+    first = next((f for f in t.features.flat if f), None)
+    if not first or "actions_red" not in first:
+        return None
+    out = {}
+    for side, gens, key in (("red", t.red_gens, "actions_red"), ("blue", t.blue_gens,
+                                                                   "actions_blue")):
+        ent = np.full(t.valid.shape, np.nan)
+        for i, j in zip(*np.nonzero(t.valid), strict=True):
+            ent[i, j] = measures.entropy(t.features[i, j].get(key, ()))
+        ent = ent if side == "red" else ent.T
+        out[side] = {str(g): float(np.nanmean(ent[rows])) for g, rows in sorted(gens.items())}
+    return out
+
+
+def _store_points(store: RunStore, t: Tournament, pts: np.ndarray) -> None:
+    rows = [(t.tag, int(t.red_ids[i]), int(t.blue_ids[j]), float(pts[i, j, 0]),
+             float(pts[i, j, 1]))
+            for i, j in zip(*np.nonzero(np.isfinite(pts).all(axis=2)), strict=True)]
+    with store.conn:
+        store.conn.executescript(POINTS_SCHEMA)
+        store.conn.execute("DELETE FROM analysis_points WHERE tag = ?", (t.tag,))
+        store.conn.executemany("INSERT INTO analysis_points VALUES (?, ?, ?, ?, ?)", rows)
+
+
+def tournament_points(store: RunStore) -> dict[str, np.ndarray]:
+    """The analysed tournament's 2-D points (PCA, min-max scaled) with both sides' fitness.
+
+    Returns arrays ``xy (N, 2)``, ``fitness_red``, ``fitness_blue``, ``red_id``, ``blue_id``.
+    """
+    try:
+        rows = store.conn.execute(
+            "SELECT p.x, p.y, d.fitness_red, d.fitness_blue, p.red_id, p.blue_id"
+            " FROM analysis_points p JOIN analysis_duels d ON d.tag = p.tag AND"
+            " d.red_id = p.red_id AND d.blue_id = p.blue_id WHERE p.tag = 'main'"
+            " ORDER BY p.red_id, p.blue_id").fetchall()
+    except Exception:  # noqa: BLE001 - tables absent: never analysed
+        rows = []
+    if not rows:
+        raise AnalysisError("this run has not been analysed: run `game analyze` first")
+    a = np.array(rows, dtype=np.float64)
+    return {"xy": a[:, :2], "fitness_red": a[:, 2], "fitness_blue": a[:, 3],
+            "red_id": a[:, 4].astype(np.int64), "blue_id": a[:, 5].astype(np.int64)}
+
+
+def stored(store: RunStore) -> dict[str, Any] | None:
+    """The stored analysis of a run, or None."""
+    value = store.meta_or("analysis", None)
+    return json.loads(json.dumps(value)) if value is not None else None

@@ -1,0 +1,171 @@
+"""``game analyze``, ``game lineage`` and ``game compare``."""
+
+from __future__ import annotations
+
+import json
+
+import click
+
+from ..store import RunStore, StoreError
+from .tournament import AnalysisError
+
+
+def _open(directory: str) -> RunStore:
+    from ..cli import fail
+
+    try:
+        return RunStore.open(directory)
+    except StoreError as exc:
+        fail(str(exc))
+        raise  # unreachable: fail exits
+
+
+def _reporter(quiet: bool):
+    if quiet:
+        return None
+    from ..progress import RichReporter
+
+    return RichReporter(None)
+
+
+def _guard(fn):
+    """Run ``fn`` turning the errors a user can cause into one line."""
+    from ..cli import USER_ERRORS, fail
+
+    try:
+        return fn()
+    except (AnalysisError, *USER_ERRORS) as exc:
+        fail(str(exc))
+
+
+@click.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@click.option("--generations", help="Generations of both sides, e.g. 1-10 or 2,4,6 "
+                                     "(default: every evolved generation).")
+@click.option("--robustness-seed", type=int,
+              help="Also replay the tournament with this duel seed and report the change.")
+@click.option("--bins", default=100, show_default=True, help="PCA grid cells per axis.")
+@click.option("--bin-size", default=0.1, show_default=True,
+              help="Cell side for 2-D descriptors (binned on their raw values).")
+@click.option("--executor", default="serial", show_default=True)
+@click.option("--workers", type=click.IntRange(min=1))
+@click.option("--json", "as_json", is_flag=True, help="Print the analysis as JSON.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def analyze(directory, generations, robustness_seed, bins, bin_size, executor, workers, as_json,
+            quiet):
+    """Intergenerational tournament, Elo, coverage, QD-score, novelty, size of a run."""
+    from . import analyze as run_analysis
+    from .tournament import parse_generations, run_config
+
+    store = _open(directory)
+
+    def go():
+        n_gen = run_config(store).n_gen
+        gens = parse_generations(generations, n_gen) if generations else None
+        reporter = _reporter(quiet)
+        if reporter is None:
+            return run_analysis(store, gens, executor=executor, workers=workers, bins=bins,
+                                bin_size=bin_size, robustness_seed=robustness_seed)
+        with reporter:
+            return run_analysis(store, gens, executor=executor, workers=workers, bins=bins,
+                                bin_size=bin_size, robustness_seed=robustness_seed,
+                                reporter=reporter)
+
+    result = _guard(go)
+    store.close()
+    if as_json:
+        click.echo(json.dumps(result, indent=2))
+        return
+    _print(result)
+
+
+def _print(result) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"intergenerational tournament: {result['duels']} duels "
+                        f"({result['invalid_duels']} invalid)")
+    for col in ("side", "gen", "elo", "coverage", "qd_score", "novelty", "size"):
+        table.add_column(col, justify="right")
+    for side in ("red", "blue"):
+        for g in map(str, result["generations"][side]):
+            table.add_row(side, g, f"{result['elo'][side][g]:.1f}",
+                          f"{result['coverage'][side].get(g, float('nan')):.4f}",
+                          f"{result['qd_score'][side].get(g, float('nan')):.4f}",
+                          f"{result['novelty'][side][g]:.2f}", f"{result['size'][side][g]:.2f}")
+    console = Console()
+    console.print(table)
+    if result.get("seed_robustness"):
+        console.print(f"seed robustness: {result['seed_robustness']}")
+
+
+@click.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@click.argument("solution_id", type=int)
+@click.option("--json", "as_json", is_flag=True, help="Print the ancestry as JSON.")
+def lineage(directory, solution_id, as_json):
+    """The ancestry of a solution back to its random origins, with the genomes."""
+    from .lineage import ancestry
+
+    store = _open(directory)
+    rows = _guard(lambda: ancestry(store, solution_id))
+    store.close()
+    if as_json:
+        click.echo(json.dumps(rows, indent=2))
+        return
+    for row in rows:
+        parents = ", ".join(map(str, row["parents"])) or "random"
+        click.echo(f"{row['id']:>8}  gen {row['generation']:>3} {row['side']:<4}  "
+                   f"parents: {parents:<20} {row['digest']}  {json.dumps(row['genome'])[:80]}")
+
+
+@click.command()
+@click.argument("directories", nargs=-1, required=True, type=click.Path(file_okay=False))
+@click.option("--top", default=10, show_default=True,
+              help="Best solutions of each side of each run in the round-robin.")
+@click.option("--executor", default="serial", show_default=True)
+@click.option("--workers", type=click.IntRange(min=1))
+@click.option("--json", "as_json", is_flag=True, help="Print the comparison as JSON.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def compare(directories, top, executor, workers, as_json, quiet):
+    """Compare runs: round-robin Elo of their best solutions, Mann-Whitney U, coverage."""
+    from .compare import compare as run_compare
+
+    stores = [_open(d) for d in directories]
+
+    def go():
+        reporter = _reporter(quiet)
+        if reporter is None:
+            return run_compare(stores, list(directories), top=top, executor=executor,
+                               workers=workers)
+        with reporter:
+            return run_compare(stores, list(directories), top=top, executor=executor,
+                               workers=workers, reporter=reporter)
+
+    result = _guard(go)
+    for s in stores:
+        s.close()
+    if as_json:
+        click.echo(json.dumps(result, indent=2))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    from pathlib import Path
+
+    from rich import box
+
+    table = Table(title=f"round-robin of the best {top} per side and run", box=box.SIMPLE_HEAD)
+    cols = {"run": "run", "variant": "variant", "elo_mean": "Elo", "coverage_red": "cov R",
+            "coverage_blue": "cov B", "qd_score_red": "QD R", "qd_score_blue": "QD B"}
+    for title in cols.values():
+        table.add_column(title)
+    for row in result["table"]:
+        cells = {**row, "run": Path(row["run"]).name}
+        table.add_row(*[f"{cells[c]:.4g}" if isinstance(cells[c], float) else str(cells[c])
+                        for c in cols])
+    console = Console()
+    console.print(table)
+    for t in result["mann_whitney"]:
+        console.print(f"Mann-Whitney U {t['a']} vs {t['b']}: U={t['u']:.1f}, "
+                      f"p={t['p']:.3g}, Bonferroni p={t['p_bonferroni']:.3g}")

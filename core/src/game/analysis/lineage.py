@@ -1,0 +1,40 @@
+"""Lineage: the ancestry of a solution back to its random origins, across generations.
+
+Every solution that entered an archive is stored with its parents, and parents are always
+drawn from archives, so the ancestry of any stored solution is complete.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..store import RunStore
+from .tournament import AnalysisError
+
+
+def ancestry(store: RunStore, solution_id: int) -> list[dict[str, Any]]:
+    """The solution and all its ancestors, each once, from the solution to its oldest ones
+    (breadth first: parents before grandparents).
+
+    Each entry: ``id, side, generation, parents (ids), digest, genome``.
+    """
+    first = store.solution(int(solution_id))
+    if first is None:
+        raise AnalysisError(f"solution {solution_id} does not exist in this run")
+    out = [first]
+    seen = {first["id"]}
+    frontier = list(first["parents"])
+    while frontier:
+        nxt = []
+        for sid in frontier:
+            if sid in seen:
+                continue
+            seen.add(sid)
+            row = store.solution(sid)
+            if row is None:  # cannot happen in a store written by GAME; say so if it does
+                raise AnalysisError(f"ancestor {sid} of solution {solution_id} is missing")
+            out.append(row)
+            nxt.extend(row["parents"])
+        frontier = nxt
+    return [{k: row[k] for k in ("id", "side", "generation", "parents", "digest", "genome")}
+            for row in out]
