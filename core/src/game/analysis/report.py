@@ -1,0 +1,688 @@
+"""``game report``: one self-contained HTML page of a run, with matplotlib plots and duel videos.
+
+The page (default ``DIR/report/index.html``) and everything it shows sit in one folder and
+are linked by file name only, so the folder can be copied, zipped or served anywhere; it
+loads nothing from the network and runs no script. Sections, in order:
+
+1. **Run**: settings, plugin versions, and a table per generation (``game show``'s numbers).
+2. **Elo**: the mean Elo of each generation's tasks per side (intergenerational tournament).
+3. **Coverage and QD-score** per generation and side on the analysis grid (2-D PCA of the
+   tournament behaviours, or the raw 2-D descriptor).
+4. **Open-endedness**: the share of new ranking vectors per generation; solution size (and
+   behavioural complexity when the domain reports actions).
+5. **Behaviour space**: the tournament's 2-D points coloured by each side's fitness.
+6. **Archive** (2-D descriptors): the last generation of each side's elites, binned on the
+   descriptor, coloured by the best fitness of each bin.
+7. **Lineage**: the ancestry of the best final task (highest Elo) back to its random
+   origins, and the genomes along its line of first parents.
+8. **Duels**: GIFs of the last tournament's best duel for Red, best for Blue and most even
+   duel, re-simulated by :mod:`.replay`, with stored and replayed fitness.
+9. **Comparison** (with ``--compare``): the other runs' curves beside this one's, and a table.
+
+The numbers come from :func:`game.analysis.analyze`; a run that has not been analysed yet is
+analysed first (serially). Plots use matplotlib's Agg renderer through ``Figure`` objects,
+never pyplot, so building a report changes no global matplotlib state.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..components import frame_timesteps
+from ..model import BLUE, RED
+from ..store import RunStore
+from .replay import EXTRA_HINT, Replayer, ReplayError, upscale, write_video
+
+SIDE_COLOURS = {RED: "#c62828", BLUE: "#1f4fb4"}
+MAX_GIF_FRAMES = 120  # longer duels are sampled at this many evenly spaced steps
+GIF_MIN_SIZE = 192  # small frames are enlarged (nearest pixel) to at least this many pixels
+GIF_SECONDS = 3.0  # a duel's GIF lasts about this long
+LINE_ROWS = 24  # rows of the lineage table before the middle is elided
+ARCHIVE_BINS = 20
+
+
+class ReportError(ValueError):
+    """A report that cannot be written as asked; the message is one line."""
+
+
+def page_path(store: RunStore, out: str | Path | None) -> Path:
+    """Where the page goes: ``out`` when it names an ``.html`` file, ``out/index.html`` when
+    it names a folder, ``DIR/report/index.html`` when it is None."""
+    if out is None:
+        return store.path.parent / "report" / "index.html"
+    out = Path(out)
+    if out.suffix.lower() in (".html", ".htm"):
+        return out
+    if out.exists() and not out.is_dir():
+        raise ReportError(f"--out {out} is a file that is not .html; give a folder or FILE.html")
+    return out / "index.html"
+
+
+def build_report(store: RunStore, out: str | Path | None = None,
+                 compare: Sequence[RunStore] = (), *, videos: int = 3,
+                 progress: Callable[[str], None] | None = None) -> Path:
+    """Write the HTML report of a run and return the page's path.
+
+    Args:
+        store: the run.
+        out: the page (``FILE.html``) or its folder; default ``DIR/report/index.html``.
+        compare: stores of other runs to plot beside this one.
+        videos: how many duels of the last tournament to replay as GIFs (0: none).
+        progress: called with a line of text before each slow step.
+
+    Returns:
+        The path of the page; its images (PNG) and videos (GIF) are beside it.
+
+    Raises:
+        ReportError: missing report extra, unusable output path.
+        AnalysisError, ConfigError: a run that cannot be analysed here.
+    """
+    say = progress or (lambda message: None)
+    try:
+        from matplotlib.figure import Figure  # noqa: F401
+    except ImportError:
+        raise ReportError(f"game report needs matplotlib; {EXTRA_HINT}") from None
+    page = page_path(store, out)
+    folder = page.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ReportError(f"cannot create {folder}: {exc.strerror}") from None
+    for old in folder.glob("duel-*.gif"):  # from an earlier report with more videos
+        old.unlink()
+
+    runs = [store, *compare]
+    analyses = []
+    for s in runs:
+        analyses.append(_analysis(s, say))
+    names = _run_names(runs)
+    sections: list[tuple[str, str, str]] = []  # (anchor, title, html)
+    sections.append(("run", "Run", _run_section(store)))
+    say("report: plots")
+    sections.append(("elo", "Elo per generation",
+                     _elo_section(folder, analyses, names)))
+    sections.append(("coverage", "Coverage and QD-score",
+                     _coverage_section(folder, analyses, names)))
+    sections.append(("novelty", "Open-endedness and solution size",
+                     _novelty_section(folder, analyses, names)))
+    sections.append(("pca", "Behaviour space", _pca_section(folder, store, analyses[0])))
+    sections.append(("archive", "Archive", _archive_section(folder, store)))
+    say("report: lineage")
+    sections.append(("lineage", "Lineage of the best final task",
+                     _lineage_section(folder, store, analyses[0])))
+    say("report: replaying duels")
+    sections.append(("duels", "Duels", _duels_section(folder, store, videos)))
+    if compare:
+        sections.append(("compare", "Comparison", _compare_section(runs, analyses, names)))
+    page.write_text(_page(store, sections), encoding="utf-8")
+    return page
+
+
+# -- data ------------------------------------------------------------------------------------
+
+
+def _analysis(store: RunStore, say: Callable[[str], None]) -> dict[str, Any]:
+    """The stored analysis of a run, or a fresh one when it has none."""
+    from . import analyze, stored
+
+    found = stored(store)
+    if found is not None:
+        return found
+    say(f"report: analysing {store.path.parent} (the intergenerational tournament)")
+    return analyze(store)
+
+
+def _run_names(runs: Sequence[RunStore]) -> list[str]:
+    """Short distinct labels: the run folders' names, or their paths when names repeat."""
+    names = [s.path.parent.name for s in runs]
+    if len(set(names)) < len(names):
+        names = [str(s.path.parent) for s in runs]
+    return names
+
+
+def _series(analysis: dict[str, Any], key: str, side: str) -> tuple[list[int], list[float]]:
+    """A per-generation measure of one side as sorted (generations, values)."""
+    block = analysis.get(key) or {}
+    values = block.get(side) or {}
+    gens = sorted(int(g) for g in values)
+    return gens, [float(values[str(g)]) if values[str(g)] is not None else np.nan for g in gens]
+
+
+def _last(analysis: dict[str, Any], key: str, side: str) -> float | None:
+    gens, values = _series(analysis, key, side)
+    return values[-1] if gens else None
+
+
+# -- plots -----------------------------------------------------------------------------------
+
+
+def _figure(width: float, height: float):
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), dpi=100, layout="constrained")
+
+
+def _save(fig, folder: Path, name: str) -> str:
+    fig.savefig(folder / name, dpi=100)
+    return name
+
+
+def _img(name: str, alt: str) -> str:
+    return f'<img class="plot" src="{html.escape(name)}" alt="{html.escape(alt)}">'
+
+
+def _note(text: str) -> str:
+    return f'<p class="note">{text}</p>'
+
+
+def _measure_plot(folder: Path, name: str, analyses: list[dict[str, Any]], names: list[str],
+                  keys: list[tuple[str, str]]) -> str | None:
+    """Plot per-generation measures ``keys`` ((key, label), ...): one panel per measure with
+    both sides for one run; one row per measure and a column per side when comparing."""
+    keys = [(k, label) for k, label in keys
+            if any(_series(a, k, s)[0] for a in analyses for s in (RED, BLUE))]
+    if not keys:
+        return None
+    if len(analyses) == 1:
+        fig = _figure(4.2 * len(keys), 3.2)
+        axes = np.atleast_1d(fig.subplots(1, len(keys)))
+        for ax, (key, label) in zip(axes, keys, strict=True):
+            for side in (RED, BLUE):
+                gens, values = _series(analyses[0], key, side)
+                if gens:
+                    ax.plot(gens, values, "o-", color=SIDE_COLOURS[side], label=side.capitalize())
+            ax.set(xlabel="generation", ylabel=label, title=label)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+    else:
+        fig = _figure(9.0, 3.0 * len(keys))
+        axes = np.atleast_2d(fig.subplots(len(keys), 2, squeeze=False))
+        for row, (key, label) in enumerate(keys):
+            for col, side in enumerate((RED, BLUE)):
+                ax = axes[row, col]
+                for i, (analysis, run) in enumerate(zip(analyses, names, strict=True)):
+                    gens, values = _series(analysis, key, side)
+                    if gens:
+                        ax.plot(gens, values, "o-", color=f"C{i}", label=run,
+                                linewidth=2.2 if i == 0 else 1.4)
+                ax.set(xlabel="generation", ylabel=label, title=f"{label}: {side.capitalize()}")
+                ax.grid(alpha=0.3)
+                ax.legend(fontsize=7)
+    for ax in fig.axes:
+        ax.xaxis.get_major_locator().set_params(integer=True)
+    return _save(fig, folder, name)
+
+
+def _elo_section(folder: Path, analyses: list[dict[str, Any]], names: list[str]) -> str:
+    name = _measure_plot(folder, "elo.png", analyses, names, [("elo", "mean Elo")])
+    if name is None:
+        return _note("No Elo ratings: the analysis has no generation of either side.")
+    return (_img(name, "Elo per generation and side")
+            + _note("Mean Elo rating of each generation's tasks in the intergenerational "
+                    "tournament (every task of the analysed generations of one side against "
+                    "every task of the other's). A side that keeps improving rises; ratings "
+                    "are relative to the tournament, mean 1500.")
+            + _measure_table(analyses[0], [("elo", "Elo", "{:.0f}")]))
+
+
+def _coverage_section(folder: Path, analyses: list[dict[str, Any]], names: list[str]) -> str:
+    name = _measure_plot(folder, "coverage.png", analyses, names,
+                         [("coverage", "coverage"), ("qd_score", "QD-score")])
+    if name is None:
+        return _note("No coverage: the tournament has no valid duel with a behaviour.")
+    grid = analyses[0].get("grid") or {}
+    if "bin_size" in grid:
+        where = (f"bins of {grid['bin_size']:g} on the raw 2-D descriptor (the descriptor is "
+                 "2-D, so no PCA is needed)")
+    else:
+        bins = grid.get("bins", 100)
+        where = f"a {bins}&times;{bins} grid over the 2-D PCA of all tournament behaviours"
+    return (_img(name, "coverage and QD-score per generation")
+            + _note(f"Each generation's tournament duels placed on {where}, min&ndash;max "
+                    "scaled; coverage is the share of cells holding a duel of the side's "
+                    "generation, QD-score the sum over cells of the side's best score there "
+                    "(the domain's score of a duel, in [0, 1]) divided by the number of cells.")
+            + _measure_table(analyses[0], [("coverage", "coverage", "{:.3f}"),
+                                           ("qd_score", "QD-score", "{:.3f}")]))
+
+
+def _novelty_section(folder: Path, analyses: list[dict[str, Any]], names: list[str]) -> str:
+    keys = [("novelty", "new ranking vectors"), ("size", "solution size")]
+    if any(a.get("complexity") for a in analyses):
+        keys.append(("complexity", "behavioural complexity"))
+    name = _measure_plot(folder, "novelty.png", analyses, names, keys)
+    if name is None:
+        return _note("No open-endedness measures in the analysis.")
+    text = ("Open-endedness: the share of a generation's tasks whose ranking of all opponents "
+            "is new (not produced by any earlier generation of its side). Solution size is the "
+            "domain's size of the tasks, averaged per generation.")
+    if not analyses[0].get("complexity"):
+        text += (" Behavioural complexity is not shown: the domain reports no action counts "
+                 "(features <code>actions_red</code>, <code>actions_blue</code>).")
+    return (_img(name, "open-endedness and size per generation") + _note(text)
+            + _measure_table(analyses[0], [("novelty", "new rankings", "{:.2f}"),
+                                           ("size", "size", "{:.2f}")]))
+
+
+def _measure_table(analysis: dict[str, Any], cols: list[tuple[str, str, str]]) -> str:
+    """An HTML table: one row per (side, generation), one column per measure."""
+    rows = []
+    for side in (RED, BLUE):
+        gens = sorted({g for key, _, _ in cols for g in _series(analysis, key, side)[0]})
+        for g in gens:
+            cells = []
+            for key, _, fmt in cols:
+                v = ((analysis.get(key) or {}).get(side) or {}).get(str(g))
+                cells.append(f"<td>{fmt.format(v) if v is not None and np.isfinite(v) else '&ndash;'}</td>")
+            rows.append((g, f'<tr><td>{g}</td><td class="{side}">{side}</td>{"".join(cells)}</tr>'))
+    if not rows:
+        return ""
+    head = "".join(f"<th>{html.escape(label)}</th>" for _, label, _ in cols)
+    body = "".join(r for _, r in sorted(rows, key=lambda x: x[0]))
+    return (f'<details><summary>numbers</summary><table><tr><th>generation</th><th>side</th>'
+            f"{head}</tr>{body}</table></details>")
+
+
+def _pca_section(folder: Path, store: RunStore, analysis: dict[str, Any]) -> str:
+    from . import AnalysisError, tournament_points
+
+    try:
+        points = tournament_points(store)
+    except AnalysisError as exc:
+        return _note(f"No points: {html.escape(str(exc))}.")
+    xy = points["xy"]
+    if not len(xy):
+        return _note("No valid duel with a behaviour in the tournament.")
+    pca = analysis.get("pca")
+    if pca:
+        ratio = list(pca.get("explained_variance_ratio") or [np.nan, np.nan]) + [np.nan] * 2
+        labels = [f"PC{i + 1} ({100 * ratio[i]:.0f}% of variance)" for i in range(2)]
+        what = ("the 2-D PCA of the behaviours of every duel of the intergenerational "
+                f"tournament (the two components explain {100 * ratio[0]:.0f}% and "
+                f"{100 * ratio[1]:.0f}% of the variance), min&ndash;max scaled to [0, 1]")
+    else:
+        labels = ["descriptor 1", "descriptor 2"]
+        what = "the raw 2-D descriptor of every duel of the intergenerational tournament"
+    fig = _figure(10.0, 4.4)
+    axes = fig.subplots(1, 2, sharex=True, sharey=True)
+    size = float(np.clip(4000 / len(xy), 1.0, 25.0))
+    for ax, side, cmap in ((axes[0], RED, "Reds"), (axes[1], BLUE, "Blues")):
+        fitness = points[f"fitness_{side}"]
+        order = np.argsort(fitness, kind="stable")  # best on top
+        sc = ax.scatter(xy[order, 0], xy[order, 1], c=fitness[order], s=size, cmap=cmap,
+                        edgecolors="none", alpha=0.85)
+        fig.colorbar(sc, ax=ax, label=f"{side.capitalize()}'s fitness")
+        ax.set(xlabel=labels[0], ylabel=labels[1], title=f"coloured by {side.capitalize()}'s fitness")
+        ax.set_aspect("equal" if pca else "auto")
+    name = _save(fig, folder, "pca.png")
+    return (_img(name, "tournament behaviours, coloured by fitness")
+            + _note(f"{len(xy):,} duels on {what}. Dense regions are behaviours many duels "
+                    "share; colour shows where each side does well."))
+
+
+def _archive_section(folder: Path, store: RunStore) -> str:
+    first = store.conn.execute("SELECT behaviour FROM elites LIMIT 1").fetchone()
+    if first is None:
+        return _note("No elites stored yet.")
+    dim = len(np.frombuffer(first[0], np.float32))
+    if dim != 2:
+        return _note(f"The run's descriptor is {dim}-dimensional; the archive is drawn as a "
+                     "heat map only for 2-D descriptors (its behaviour space is shown in "
+                     "<a href=\"#pca\">Behaviour space</a>).")
+    rows = store.generation_rows()
+    last = {}
+    for row in rows:
+        if row["generation"] > 0 and store.elites(row["generation"]):
+            last[row["side"]] = row["generation"]
+    all_b = np.array([b for (b,) in store.conn.execute("SELECT behaviour FROM elites")])
+    all_b = np.stack([np.frombuffer(b, np.float32) for b in all_b]).astype(np.float64)
+    lo, hi = np.nanmin(all_b, axis=0), np.nanmax(all_b, axis=0)
+    hi = np.where(hi > lo, hi, lo + 1.0)
+    sides = [s for s in (RED, BLUE) if s in last]
+    fig = _figure(4.8 * len(sides), 4.2)
+    axes = np.atleast_1d(fig.subplots(1, len(sides)))
+    texts = []
+    for ax, side in zip(axes, sides, strict=True):
+        g = last[side]
+        elites = store.elites(g)
+        b = np.stack([e[5] for e in elites]).astype(np.float64)
+        fit = np.array([e[3] for e in elites])
+        cell = np.clip(((b - lo) / (hi - lo) * ARCHIVE_BINS).astype(int), 0, ARCHIVE_BINS - 1)
+        grid = np.full((ARCHIVE_BINS, ARCHIVE_BINS), np.nan)
+        for (i, j), f in zip(cell, fit, strict=True):
+            if not f <= grid[j, i]:  # NaN (empty) or better
+                grid[j, i] = f
+        im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto",
+                       extent=(lo[0], hi[0], lo[1], hi[1]),
+                       cmap="Reds" if side == RED else "Blues")
+        fig.colorbar(im, ax=ax, label="best fitness in bin")
+        filled = int(np.isfinite(grid).sum())
+        ax.set(xlabel="descriptor 1", ylabel="descriptor 2",
+               title=f"generation {g} ({side}): {len(elites)} elites")
+        texts.append(f"generation {g} ({side}): {len(elites)} elites of "
+                     f"{len({e[0] for e in elites})} tasks fill {filled} of "
+                     f"{ARCHIVE_BINS * ARCHIVE_BINS} bins")
+    name = _save(fig, folder, "archive.png")
+    return (_img(name, "archive heat map")
+            + _note("The final elites of the last generation of each side (all tasks' "
+                    f"archives together), binned on a {ARCHIVE_BINS}&times;{ARCHIVE_BINS} grid "
+                    "over the range of every elite of the run; colour is the best fitness in "
+                    "each bin, white bins are empty. " + "; ".join(texts) + "."))
+
+
+def _best_final_task(store: RunStore, analysis: dict[str, Any]) -> tuple[int, str] | None:
+    """The highest-rated task of the last generation that has tasks, and why it was chosen."""
+    gens = [r["generation"] for r in store.generation_rows() if r["generation"] > 0
+            and store.tasks(r["generation"])]
+    if not gens:
+        return None
+    g = max(gens)
+    tasks = store.tasks(g)
+    ratings = analysis.get("ratings") or {}
+    rated = [(ratings[str(t)], t) for t in tasks if str(t) in ratings]
+    if rated:
+        elo, best = max(rated)
+        return best, f"the highest Elo ({elo:.0f}) among generation {g}'s tasks"
+    side = "red" if store.solution(tasks[0])["side"] == RED else "blue"
+    means = []
+    for t in tasks:
+        row = store.conn.execute(
+            f"SELECT AVG(fitness_{side}) FROM tournament WHERE generation = ? AND {side}_id = ?",
+            (g, t)).fetchone()
+        means.append((row[0] if row[0] is not None else -np.inf, t))
+    fit, best = max(means)
+    return best, f"the best mean fitness ({fit:.3g}) in generation {g}'s tournament"
+
+
+def _lineage_section(folder: Path, store: RunStore, analysis: dict[str, Any]) -> str:
+    from .lineage import ancestry
+
+    chosen = _best_final_task(store, analysis)
+    if chosen is None:
+        return _note("No tasks beyond the random initial ones yet.")
+    best, why = chosen
+    nodes = ancestry(store, best)
+    by_id = {n["id"]: n for n in nodes}
+    depth = {best: 0}
+    frontier = [best]
+    while frontier:  # shortest number of steps of descent from the best task
+        nxt = []
+        for sid in frontier:
+            for p in by_id[sid]["parents"]:
+                if p in by_id and p not in depth:
+                    depth[p] = depth[sid] + 1
+                    nxt.append(p)
+        frontier = nxt
+    origins = [n for n in nodes if not n["parents"]]
+    gens = sorted({n["generation"] for n in nodes})
+
+    from matplotlib.collections import LineCollection
+
+    fig = _figure(10.0, 4.2)
+    ax = fig.subplots()
+    pos = {n["id"]: (n["id"], depth.get(n["id"], 0)) for n in nodes}
+    segments = [(pos[p], pos[n["id"]]) for n in nodes for p in n["parents"] if p in pos]
+    ax.add_collection(LineCollection(segments, colors="0.55", linewidths=0.6,
+                                     alpha=0.6 if len(segments) < 500 else 0.25, zorder=1))
+    for side in (RED, BLUE):
+        mine = [n for n in nodes if n["side"] == side and n["parents"]]
+        if mine:
+            ax.scatter([pos[n["id"]][0] for n in mine], [pos[n["id"]][1] for n in mine],
+                       s=14, color=SIDE_COLOURS[side], zorder=2, label=f"{side} ancestor")
+    ax.scatter([pos[n["id"]][0] for n in origins], [pos[n["id"]][1] for n in origins],
+               s=70, marker="*", color="#f2b705", edgecolors="black", linewidths=0.6, zorder=3,
+               label="random origin")
+    ax.scatter([best], [0], s=130, marker="D", facecolors="none", edgecolors="black",
+               linewidths=1.5, zorder=4, label=f"best final task #{best}")
+    # generation bands: solution ids are allocated in creation order
+    spans = {}
+    for n in nodes:
+        lo, hi = spans.get(n["generation"], (n["id"], n["id"]))
+        spans[n["generation"]] = (min(lo, n["id"]), max(hi, n["id"]))
+    top = max(depth.values()) if depth else 0
+    for k, g in enumerate(gens):
+        lo, hi = spans[g]
+        ax.axvspan(lo - 0.5, hi + 0.5, color="0.93" if k % 2 == 0 else "0.86", zorder=0)
+        ax.text((lo + hi) / 2, top + 0.6, f"g{g}", ha="center", va="bottom", fontsize=8)
+    ax.set_ylim(top + 1.6, -0.8)
+    ax.autoscale(axis="x")
+    ax.set(xlabel="solution id (creation order)", ylabel="steps of descent from the best task")
+    ax.legend(fontsize=8, loc="lower left")
+    name = _save(fig, folder, "lineage.png")
+
+    line = [by_id[best]]
+    while line[-1]["parents"] and line[-1]["parents"][0] in by_id and len(line) <= len(nodes):
+        line.append(by_id[line[-1]["parents"][0]])
+    rows = line if len(line) <= LINE_ROWS else [*line[: LINE_ROWS // 2], None,
+                                                *line[-LINE_ROWS // 2 :]]
+    body = []
+    for n in rows:
+        if n is None:
+            body.append(f'<tr><td colspan="6">&hellip; {len(line) - LINE_ROWS} more &hellip;</td></tr>')
+            continue
+        genome = json.dumps(n["genome"], separators=(",", ":"))
+        if len(genome) > 160:
+            genome = genome[:157] + "..."
+        if isinstance(n["genome"], list) and all(isinstance(x, float) for x in n["genome"]):
+            genome = "[" + ", ".join(f"{x:.3f}" for x in n["genome"]) + "]"
+        body.append(
+            f'<tr><td>{n["id"]}</td><td class="{n["side"]}">{n["side"]}</td>'
+            f'<td>{n["generation"]}</td><td>{html.escape(", ".join(map(str, n["parents"])) or "random")}</td>'
+            f'<td><code>{html.escape(n["digest"])}</code></td><td><code>{html.escape(genome)}</code></td></tr>')
+    table = ("<table><tr><th>id</th><th>side</th><th>generation</th><th>parents</th>"
+             "<th>digest</th><th>genome</th></tr>" + "".join(body) + "</table>")
+    return (_img(name, "lineage chart")
+            + _note(f"Solution #{best}, {why}, has {len(nodes) - 1} ancestors over "
+                    f"generations {', '.join(map(str, gens))}, descending from {len(origins)} "
+                    "random solutions. Each line joins a parent to its child; bands are "
+                    "generations. Below, its line of first parents back to a random origin "
+                    f"({len(line)} solutions); `game lineage` prints the whole ancestry.")
+            + table)
+
+
+def _pick_duels(duels: list[dict[str, Any]], n: int) -> list[tuple[str, dict[str, Any]]]:
+    """Up to ``n`` distinct duels: best for Red, best for Blue, most even, then the next of each."""
+    valid = [d for d in duels if d["valid"]]
+    if not valid or n <= 0:
+        return []
+    kinds = [
+        ("Best duel for Red", sorted(valid, key=lambda d: d["fitness_blue"] - d["fitness_red"])),
+        ("Best duel for Blue", sorted(valid, key=lambda d: d["fitness_red"] - d["fitness_blue"])),
+        ("Most even duel", sorted(valid, key=lambda d: abs(d["fitness_red"] - d["fitness_blue"]))),
+    ]
+    out, seen = [], set()
+    for rank in range(len(valid)):
+        for title, ordered in kinds:
+            d = ordered[rank]
+            if (d["red_id"], d["blue_id"]) in seen:
+                continue
+            seen.add((d["red_id"], d["blue_id"]))
+            out.append((title if rank == 0 else f"{title} (#{rank + 1})", d))
+            if len(out) == n:
+                return out
+    return out
+
+
+def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
+    row = store.conn.execute("SELECT MAX(generation) FROM tournament").fetchone()
+    if row[0] is None:
+        return _note("No tournament has been played yet.")
+    g = int(row[0])
+    if n_videos <= 0:
+        return _note("No videos asked for (<code>--videos 0</code>).")
+    try:
+        replayer = Replayer.from_store(store)
+    except ValueError as exc:
+        return _note(f"Duels cannot be replayed here: {html.escape(str(exc))}.")
+    if replayer.renderer is None:
+        return _note(f"The domain <code>{html.escape(replayer.config.plugin)}</code> has no "
+                     "renderer, so its duels have no video.")
+    n_steps = int(replayer.evaluator.n_steps)
+    steps = frame_timesteps(n_steps, min(n_steps, MAX_GIF_FRAMES))
+    fps = float(np.clip(len(steps) / GIF_SECONDS, 2.0, 30.0))
+    sides = {sid: (side, gen) for sid, side, gen in store.conn.execute(
+        "SELECT id, side, generation FROM solutions WHERE id IN (SELECT red_id FROM tournament"
+        " WHERE generation = ? UNION SELECT blue_id FROM tournament WHERE generation = ?)",
+        (g, g))}
+    cards = []
+    for k, (title, d) in enumerate(_pick_duels(store.duels(g), n_videos), start=1):
+        red, blue = d["red_id"], d["blue_id"]
+        try:
+            outcome, frames = replayer.render(red, blue, steps)
+        except ReplayError as exc:
+            cards.append(f'<figure class="duel"><figcaption><b>{title}</b>: '
+                         f"{html.escape(str(exc))}</figcaption></figure>")
+            continue
+        name = f"duel-{k}.gif"
+        write_video(upscale(frames, GIF_MIN_SIZE), folder / name, fps=fps)
+        same = np.isclose(outcome.fitness_red, d["fitness_red"]) and \
+            np.isclose(outcome.fitness_blue, d["fitness_blue"])
+        check = ("replayed: the same" if same else
+                 f'<span class="warn">replayed: red {outcome.fitness_red:.3f}, blue '
+                 f"{outcome.fitness_blue:.3f}, not the stored result (is the domain "
+                 "deterministic, and its plugin the version of the run?)</span>")
+        cards.append(
+            f'<figure class="duel"><img src="{name}" alt="{html.escape(title)}">'
+            f"<figcaption><b>{title}</b><br>"
+            f'<span class="red">red #{red}</span> (generation {sides.get(red, ("", "?"))[1]}) vs '
+            f'<span class="blue">blue #{blue}</span> (generation {sides.get(blue, ("", "?"))[1]})<br>'
+            f"fitness red {d['fitness_red']:.3f}, blue {d['fitness_blue']:.3f}; {check}<br>"
+            f"<code>game replay DIR --red {red} --blue {blue} --out duel.mp4</code>"
+            "</figcaption></figure>")
+    if not cards:
+        return _note(f"Generation {g}'s tournament has no valid duel to replay.")
+    return (_note(f"Duels of the last tournament (generation {g}: its new tasks against the "
+                  f"previous ones), re-simulated from the run store with the run's duel seed "
+                  f"and rendered at {len(steps)} of {n_steps} steps, {fps:.1f} frames per "
+                  "second.")
+            + '<div class="duels">' + "".join(cards) + "</div>")
+
+
+def _compare_section(runs: Sequence[RunStore], analyses: list[dict[str, Any]],
+                     names: list[str]) -> str:
+    base = runs[0].meta("config")
+    head = ("<tr><th>run</th><th>settings that differ</th><th>generations</th>"
+            "<th>final Elo red / blue</th><th>final coverage red / blue</th>"
+            "<th>final QD-score red / blue</th></tr>")
+    body = []
+    for store, analysis, name in zip(runs, analyses, names, strict=True):
+        config = store.meta("config")
+        diff = _config_diff(base, config)
+        cells = []
+        for key, fmt in (("elo", "{:.0f}"), ("coverage", "{:.3f}"), ("qd_score", "{:.3f}")):
+            vals = [_last(analysis, key, s) for s in (RED, BLUE)]
+            cells.append(" / ".join(fmt.format(v) if v is not None else "&ndash;" for v in vals))
+        n = max([0, *analysis.get("generations", {}).get("red", []),
+                 *analysis.get("generations", {}).get("blue", [])])
+        if store is runs[0]:
+            diff = "(this run)"
+        body.append(f"<tr><td>{html.escape(name)}</td><td>{html.escape(diff or 'none')}</td>"
+                    f"<td>{n}</td><td>{cells[0]}</td><td>{cells[1]}</td><td>{cells[2]}</td></tr>")
+    return ("<table>" + head + "".join(body) + "</table>"
+            + _note("The curves of every run are in the plots above, this run first (thicker "
+                    "line). Each run's Elo, coverage and QD-score come from its own analysis: "
+                    "Elo is relative to that run's own tournament and the PCA is fitted per run, "
+                    "so compare shapes and trends here, and use <code>game compare</code> for the "
+                    "round-robin Elo between runs and its significance tests."))
+
+
+def _config_diff(base: dict[str, Any], other: dict[str, Any]) -> str:
+    def flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+        out = {}
+        for k, v in d.items():
+            if isinstance(v, dict):
+                out.update(flat(v, f"{prefix}{k}."))
+            else:
+                out[f"{prefix}{k}"] = v
+        return out
+
+    a, b = flat(base), flat(other)
+    return ", ".join(f"{k}={b.get(k)!r}" for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k))
+
+
+# -- page ------------------------------------------------------------------------------------
+
+
+def _run_section(store: RunStore) -> str:
+    from ..summary import summarise
+
+    summary = summarise(store)
+    config = summary["config"]
+    shown = ["plugin", "n_gen", "n_task", "n_cell", "budget", "n_init", "fitness", "archive",
+             "bootstrap", "seed", "eval_seed"]
+    items = [(k, config.get(k)) for k in shown if k in config]
+    items += [(f"components.{k}", v) for k, v in (config.get("components") or {}).items()]
+    items += [(f"domain.{k}", v) for k, v in (config.get("domain") or {}).items()]
+    items += [(f"descriptor.{k}", v) for k, v in (config.get("descriptor") or {}).items()]
+    settings = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(json.dumps(v))}</td></tr>"
+                       for k, v in items)
+    versions = ", ".join(f"{html.escape(k)} {html.escape(str(v))}"
+                         for k, v in summary["versions"].items()) or "not recorded"
+
+    def num(v: Any) -> str:
+        return "&ndash;" if v is None else f"{v:.3f}" if isinstance(v, float) else str(v)
+
+    gens = "".join(
+        f'<tr><td>{g["generation"]}</td><td class="{g["side"]}">{g["side"]}</td>'
+        f'<td>{g["phase"]}</td><td>{len(g["tasks"])}</td><td>{num(g["num_elites"])}</td>'
+        f'<td>{num(g["best_fitness"])}</td><td>{num(g["mean_fitness"])}</td>'
+        f'<td>{g["evaluations"]}</td><td>{g["invalid"]}</td><td>{g["tournament_duels"]}</td></tr>'
+        for g in summary["generations"])
+    return (f'<p>Run <code>{html.escape(str(store.path.parent))}</code>: status '
+            f'<b>{html.escape(str(summary["status"]))}</b>; versions: {versions}.</p>'
+            '<div class="cols"><table class="settings">' + settings + "</table>"
+            "<table><tr><th>gen</th><th>side</th><th>phase</th><th>tasks</th><th>elites</th>"
+            "<th>best fitness</th><th>mean fitness</th><th>evaluations</th><th>invalid</th>"
+            "<th>tournament duels</th></tr>" + gens + "</table></div>")
+
+
+CSS = """
+body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0 auto;
+       max-width: 1100px; padding: 0 1.2em 3em; color: #1d1d1f; line-height: 1.45; }
+header { border-bottom: 2px solid #ddd; margin-bottom: 1em; }
+nav a { margin-right: 0.9em; font-size: 0.92em; }
+h1 { margin: 0.6em 0 0.2em; font-size: 1.6em; }
+h2 { margin-top: 1.8em; border-bottom: 1px solid #e3e3e3; padding-bottom: 0.15em; }
+img.plot { max-width: 100%; height: auto; display: block; }
+.note { color: #444; font-size: 0.93em; max-width: 60em; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 0.6em 0; }
+th, td { border: 1px solid #ddd; padding: 0.2em 0.5em; text-align: left; vertical-align: top; }
+th { background: #f4f4f6; }
+td code { font-size: 0.95em; word-break: break-all; }
+.cols { display: flex; flex-wrap: wrap; gap: 1.5em; align-items: flex-start; }
+.red { color: #c62828; font-weight: 600; }
+.blue { color: #1f4fb4; font-weight: 600; }
+.warn { color: #b00020; font-weight: 600; }
+.duels { display: flex; flex-wrap: wrap; gap: 1.2em; }
+figure.duel { margin: 0; max-width: 330px; }
+figure.duel img { width: 256px; height: auto; image-rendering: pixelated; border: 1px solid #ccc; }
+figcaption { font-size: 0.85em; }
+footer { margin-top: 3em; color: #777; font-size: 0.85em; }
+"""
+
+
+def _page(store: RunStore, sections: list[tuple[str, str, str]]) -> str:
+    config = store.meta("config")
+    title = f"GAME report: {store.path.parent.name} ({config.get('plugin', '?')})"
+    nav = "".join(f'<a href="#{a}">{html.escape(t)}</a>' for a, t, _ in sections)
+    body = "".join(f'<section id="{a}"><h2>{html.escape(t)}</h2>{content}</section>'
+                   for a, t, content in sections)
+    return (
+        "<!DOCTYPE html>\n"
+        f'<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f"<style>{CSS}</style></head><body>"
+        f"<header><h1>{html.escape(title)}</h1><nav>{nav}</nav></header>"
+        f"{body}"
+        f"<footer>Written by game-core {html.escape(__version__)} on "
+        f"{time.strftime('%Y-%m-%d %H:%M')} from the run store alone.</footer>"
+        "</body></html>\n"
+    )

@@ -1,0 +1,271 @@
+"""Analysis: Elo on known answers, the measures on hand-made cases, and the commands on runs."""
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from game import hookimpl, plugins
+from game.analysis import analyze, tournament_points
+from game.analysis.compare import compare
+from game.analysis.elo import elo_ratings
+from game.analysis.lineage import ancestry
+from game.analysis.measures import coverage_qd, entropy, grid_cells, novelty
+from game.analysis.tournament import AnalysisError, parse_generations
+from game.cli import cli
+from game.coevolution import Game
+from game.config import resolve
+from game.store import RunStore
+
+
+def make_run(tmp_path, name="run", **core):
+    settings = {"n_gen": 4, "budget": 150, "batch_size": 16, **core}
+    config = resolve("blotto", overrides=settings)
+    store = RunStore.create(tmp_path / name, {"config": config.to_dict()})
+    Game(config, store, executor="serial").run()
+    return store
+
+
+# -- Elo ------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("p", [0.5, 0.75, 0.9, 0.2])
+def test_two_players_with_a_fixed_win_rate_end_at_the_known_gap(p):
+    red, blue = elo_ratings(np.array([[p]]), prior=0.0)
+    assert red[0] - blue[0] == pytest.approx(400 * np.log10(p / (1 - p)), abs=1e-3)
+    assert (red[0] + blue[0]) / 2 == pytest.approx(1500)
+
+
+def test_many_games_at_a_fixed_rate_give_the_same_gap_and_the_prior_barely_matters():
+    s = np.full((1, 400), 0.75)  # one Red against 400 equal Blues
+    red, blue = elo_ratings(s, prior=1.0)
+    assert red[0] - blue.mean() == pytest.approx(400 * np.log10(3), rel=0.01)
+
+
+def test_a_dominant_player_ranks_first_and_ratings_stay_bounded():
+    rng = np.random.default_rng(0)
+    s = rng.random((6, 5))
+    s[2] = 1.0  # Red player 2 wins every duel
+    red, blue = elo_ratings(s)
+    assert red.argmax() == 2 and red[2] > blue.max()
+    assert np.isfinite(red).all() and np.abs(np.concatenate([red, blue]) - 1500).max() < 2000
+
+
+def test_elo_recovers_the_order_of_latent_strengths():
+    from scipy.stats import spearmanr
+
+    rng = np.random.default_rng(1)
+    sr, sb = rng.normal(0, 300, 40), rng.normal(0, 300, 30)
+    p = 1 / (1 + 10 ** ((sb[None] - sr[:, None]) / 400))
+    red, blue = elo_ratings((rng.random(p.shape) < p).astype(float))
+    assert spearmanr(red, sr).statistic > 0.8 and spearmanr(blue, sb).statistic > 0.8
+
+
+def test_swapping_sides_mirrors_the_ratings():
+    s = np.random.default_rng(2).random((4, 3))
+    red, blue = elo_ratings(s)
+    blue2, red2 = elo_ratings(1 - s.T)
+    np.testing.assert_allclose(red, red2, atol=1e-3)
+    np.testing.assert_allclose(blue, blue2, atol=1e-3)
+
+
+def test_masked_duels_do_not_count():
+    s = np.array([[0.75, 0.0]])
+    red, blue = elo_ratings(s, mask=np.array([[True, False]]), prior=0.0)
+    assert red[0] - blue[0] == pytest.approx(400 * np.log10(3), abs=1e-3)
+
+
+# -- measures -------------------------------------------------------------------------------
+
+def test_coverage_and_qd_score_keep_the_best_per_cell():
+    xy = np.array([[0.01, 0.01], [0.02, 0.02], [0.99, 0.99], [1.0, 1.0]])
+    cells = grid_cells(xy, 10)
+    assert cells.tolist() == [0, 0, 99, 99]
+    cov, qd = coverage_qd(cells, np.array([0.2, 0.6, 1.0, 0.1]), 100)
+    assert cov == 0.02 and qd == pytest.approx((0.6 + 1.0) / 100)
+
+
+def test_novelty_counts_ranking_vectors_not_seen_before():
+    # rows: tasks; generation 1 = rows 0, 1; generation 3 = rows 2 (same ranking as row 0), 3
+    s = np.array([[0.9, 0.1, 0.5], [0.1, 0.9, 0.5], [0.8, 0.2, 0.4], [0.5, 0.5, 0.9]])
+    out = novelty(s, {1: np.array([0, 1]), 3: np.array([2, 3])})
+    assert out == {1: 1.0, 3: 0.5}
+
+
+def test_entropy_in_bits():
+    assert entropy([1, 1, 1, 1]) == pytest.approx(2.0)
+    assert entropy([5, 0, 0]) == 0.0 and entropy([]) == 0.0
+
+
+def test_generations_are_parsed_and_checked():
+    assert parse_generations("1-3,6", 8) == [1, 2, 3, 6]
+    assert parse_generations(None, 3) == [1, 2, 3]
+    with pytest.raises(AnalysisError, match="generation 9 is out of range: the run has "
+                                            "generations 0 to 8"):
+        parse_generations("2,9", 8)
+    with pytest.raises(AnalysisError, match="cannot read generations 'x'"):
+        parse_generations("x", 8)
+
+
+# -- on runs --------------------------------------------------------------------------------
+
+def test_analyze_plays_every_pair_reuses_the_runs_duels_and_is_stored(tmp_path):
+    store = make_run(tmp_path)
+    result = analyze(store)
+    assert result["generations"] == {"red": [1, 3], "blue": [2, 4]}
+    red = {i for g in (1, 3) for i in store.tasks(g)}
+    blue = {i for g in (2, 4) for i in store.tasks(g)}
+    rows = store.conn.execute("SELECT red_id, blue_id, fitness_red FROM analysis_duels").fetchall()
+    assert {(r, b) for r, b, _ in rows} == {(r, b) for r in red for b in blue}
+    assert result["duels"] == len(red) * len(blue)
+    # the run's own tournament of generation 2 (Blue's new tasks vs Red's) is among them
+    played = {(r, b): f for r, b, f in rows}
+    for d in store.duels(2):
+        assert played[(d["red_id"], d["blue_id"])] == d["fitness_red"]
+    assert store.meta("analysis")["elo"] == result["elo"]
+    assert set(result["ratings"]) == {str(i) for i in red | blue}
+    for side in ("red", "blue"):
+        for g in map(str, result["generations"][side]):
+            assert 0 < result["coverage"][side][g] <= 1
+            assert 0 <= result["qd_score"][side][g] <= result["coverage"][side][g]
+            assert 0 <= result["novelty"][side][g] <= 1
+    assert result["novelty"]["red"]["1"] == 1.0  # the first generation is all new
+    points = tournament_points(store)
+    assert points["xy"].shape == (len(rows), 2)
+    assert points["xy"].min() >= 0 and points["xy"].max() <= 1
+    # a second analysis plays nothing new and gives the same numbers
+    again = analyze(store, executor="nope-never-built")
+    assert {k: v for k, v in again.items() if k != "timings"} == {
+        k: v for k, v in result.items() if k != "timings"}
+
+
+def test_analysed_duels_replay_to_the_same_fitness(tmp_path):
+    from game.config import build
+    from game.model import Matchup
+
+    store = make_run(tmp_path, n_gen=2)
+    analyze(store)
+    config = resolve(None, file=store.meta("config"))
+    comps = build(config)
+    rows = store.conn.execute("SELECT red_id, blue_id, fitness_red FROM analysis_duels"
+                              " LIMIT 20").fetchall()
+    genomes = {k: comps.search_space.from_json(v)
+               for k, v in store.genomes({x for r in rows for x in r[:2]}).items()}
+    outcomes = comps.evaluator.evaluate(
+        [Matchup(genomes[r], genomes[b], config.duel_seed) for r, b, _ in rows])
+    assert [o.fitness_red for o in outcomes] == [f for _, _, f in rows]
+
+
+def test_seed_robustness_reports_changes_and_rank_correlation(tmp_path):
+    store = make_run(tmp_path, n_gen=2)
+    robust = analyze(store, robustness_seed=12345)["seed_robustness"]
+    assert robust["seed"] == 12345
+    assert robust["mean_absolute_fitness_change_red"] > 0  # blotto's noise depends on the seed
+    assert -1 <= robust["elo_spearman"] <= 1
+    assert robust["mean_fitness_change_red"] == pytest.approx(-robust["mean_fitness_change_blue"])
+    same = analyze(store, robustness_seed=resolve(None, file=store.meta("config")).duel_seed)
+    assert same["seed_robustness"]["mean_absolute_fitness_change_red"] == 0.0
+    assert same["seed_robustness"]["elo_spearman"] == pytest.approx(1.0)
+
+
+def test_lineage_goes_back_to_random_origins(tmp_path):
+    store = make_run(tmp_path)
+    best = store.tasks(4)[0]
+    rows = ancestry(store, best)
+    assert rows[0]["id"] == best and rows[0]["generation"] == 4
+    ids = {r["id"] for r in rows}
+    assert all(set(r["parents"]) <= ids for r in rows)
+    origins = [r for r in rows if not r["parents"]]
+    assert origins and all(r["genome"] for r in origins)
+    assert max(r["generation"] for r in rows) == 4 and min(r["generation"] for r in rows) < 4
+    with pytest.raises(AnalysisError, match="solution 999999 does not exist in this run"):
+        ancestry(store, 999999)
+
+
+def test_behavioural_complexity_from_action_counts(tmp_path):
+    import game_blotto
+
+    class Acting(game_blotto.Duel):
+        def __init__(self, **kw):
+            super().__init__(**kw)
+            self.features = {**self.features, "actions_red": 2, "actions_blue": 2}
+
+        def evaluate(self, matchups):
+            out = super().evaluate(matchups)
+            return [type(o)(o.fitness_red, o.fitness_blue,
+                            features={**o.features, "actions_red": [1, 1], "actions_blue": [3, 0]},
+                            trajectory=o.trajectory) for o in out]
+
+    class P:
+        @hookimpl
+        def register_evaluators(register):
+            register("acting", Acting,
+                     options={"fields": 5, "steps": 10, "noise": 0.2, "work_ms": 0.0})
+
+    plugins.register_plugin(P, "acting-plugin")
+    try:
+        store = make_run(tmp_path, n_gen=2)
+        store.conn.execute("UPDATE meta SET value = ? WHERE key = 'config'", (json.dumps({
+            **store.meta("config"), "components": {**store.meta("config")["components"],
+                                                   "evaluator": "acting"}}),))
+        store.conn.commit()
+        store.conn.execute("DELETE FROM tournament")  # force the analysis to play the duels
+        store.conn.commit()
+        result = analyze(store)
+    finally:
+        plugins.unregister_plugin("acting-plugin")
+    assert result["complexity"] == {"red": {"1": 1.0}, "blue": {"2": 0.0}}
+
+
+def test_compare_two_seeds_of_two_presets(tmp_path):
+    stores, names = [], []
+    for preset in ("game-so", "game-mo"):
+        for seed in (1, 2):
+            name = f"{preset}-{seed}"
+            config = resolve("blotto", [preset], overrides={"n_gen": 2, "budget": 120,
+                                                             "seed": seed})
+            store = RunStore.create(tmp_path / name, {"config": config.to_dict()})
+            Game(config, store, executor="serial").run()
+            stores.append(store)
+            names.append(name)
+    result = compare(stores, names, top=5)
+    assert [v["label"] for v in result["variants"]] == ["fitness=so", "fitness=mo"]
+    assert len(result["elo"]["game-so-1"]) == 10  # 5 per side
+    (test,) = result["mann_whitney"]
+    assert 0 <= test["p"] <= 1 and test["p_bonferroni"] == test["p"]
+    assert [row["run"] for row in result["table"]] == names
+    assert all(0 < row["coverage_red"] <= 1 for row in result["table"])
+
+
+def test_compare_refuses_runs_of_different_domain_settings(tmp_path):
+    a = make_run(tmp_path, "a", n_gen=2)
+    config = resolve("blotto", overrides={"n_gen": 2, "budget": 100, "domain": {"fields": 3}})
+    b = RunStore.create(tmp_path / "b", {"config": config.to_dict()})
+    Game(config, b, executor="serial").run()
+    with pytest.raises(AnalysisError, match="run b is of another domain or domain settings"):
+        compare([a, b], ["a", "b"])
+
+
+def test_commands_print_json_and_fail_in_one_line(tmp_path):
+    store = make_run(tmp_path, n_gen=2)
+    task = store.tasks(2)[0]
+    store.close()
+    run = str(tmp_path / "run")
+    out = CliRunner().invoke(cli, ["analyze", run, "--json", "--quiet"])
+    assert out.exit_code == 0, out.output
+    assert json.loads(out.output)["generations"] == {"red": [1], "blue": [2]}
+    for args, message in (
+        (["analyze", run, "--generations", "1-7", "--quiet"], "generation 3 is out of range"),
+        (["analyze", run, "--generations", "1", "--quiet"], "needs generations of both sides"),
+        (["analyze", str(tmp_path / "none")], "no run found at"),
+        (["lineage", run, "424242"], "solution 424242 does not exist"),
+        (["compare", run], "compare needs at least two runs"),
+    ):
+        result = CliRunner().invoke(cli, args)
+        assert result.exit_code == 2, (args, result.output)
+        lines = result.output.strip().splitlines()
+        assert len(lines) == 1 and message in lines[0], result.output
+    lineage = CliRunner().invoke(cli, ["lineage", run, str(task), "--json"])
+    assert lineage.exit_code == 0
+    rows = json.loads(lineage.output)
+    assert rows[0]["id"] == task and rows[0]["generation"] == 2
