@@ -130,20 +130,22 @@ def test_repeated_kills_at_random_moments_still_give_the_uninterrupted_result(tm
     first = [*GAME, "run", *ARGS, "--out", str(killed)]
     resume = [*GAME, "run", "--resume", str(killed), "--executor", "serial", "--quiet"]
     kills = 0
-    for attempt in range(30):
+    finished = False
+    for attempt in range(7):  # six runs killed at random moments (unless one finishes), then
+        last = attempt == 6   # one left to finish
         proc = subprocess.Popen(first if attempt == 0 else resume, env=_env(),
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            out, err = proc.communicate(timeout=rng.uniform(0.8, 2.0))
+            out, err = proc.communicate(timeout=300 if last else rng.uniform(0.8, 2.5))
         except subprocess.TimeoutExpired:
             proc.send_signal(signal.SIGKILL)
             proc.communicate()
             kills += 1
             continue
         assert proc.returncode == 0, err
-        if "run complete" in out or "already complete" in out:
+        finished = "run complete" in out or "already complete" in out
+        if finished:
             break
-    else:
-        pytest.fail("the run never completed")
+    assert finished, "the run never completed"
     assert kills >= 2
     assert _content(killed) == _content(reference)

@@ -163,6 +163,10 @@ def register_renderers(register):
     register("blotto", Bars, options={"frame_size": 64})
 
 
+#: a run in seconds: the domain's recommended settings, also its `quick` preset
+QUICK = {"n_gen": 4, "n_task": 10, "n_cell": 5, "budget": 1000, "n_init": 20}
+
+
 @hookimpl
 def register_domains(register):
     """The blotto domain, with small settings so a run takes seconds."""
@@ -173,7 +177,8 @@ def register_domains(register):
         evaluator="blotto",
         renderer="blotto",
         descriptors=["features", "pixels"],
-        config={"n_gen": 4, "n_task": 10, "n_cell": 5, "budget": 1000, "n_init": 20},
+        config=QUICK,
+        presets={"quick": QUICK},
         help="continuous Colonel Blotto: split troops over battlefields (example domain)",
         score=lambda fitness_red, fitness_blue: fitness_red,  # the share of fields Red won
     )
