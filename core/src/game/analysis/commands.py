@@ -148,12 +148,11 @@ def compare(directories, top, executor, workers, as_json, quiet):
     if as_json:
         click.echo(json.dumps(result, indent=2))
         return
-    from rich.console import Console
-    from rich.table import Table
-
     from pathlib import Path
 
     from rich import box
+    from rich.console import Console
+    from rich.table import Table
 
     table = Table(title=f"round-robin of the best {top} per side and run", box=box.SIMPLE_HEAD)
     cols = {"run": "run", "variant": "variant", "elo_mean": "Elo", "coverage_red": "cov R",

@@ -47,6 +47,7 @@ class Replayer:
         evaluator: the run's evaluator, with the run's ``domain.*`` options.
         renderer: the run's renderer, or None when the domain has none.
         run: the run directory, for messages.
+        store: the run's store (genomes are read from it).
     """
 
     config: RunConfig

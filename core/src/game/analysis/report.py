@@ -68,7 +68,8 @@ def page_path(store: RunStore, out: str | Path | None) -> Path:
 
 def build_report(store: RunStore, out: str | Path | None = None,
                  compare: Sequence[RunStore] = (), *, videos: int = 3,
-                 progress: Callable[[str], None] | None = None) -> Path:
+                 executor: str = "serial", workers: int | None = None,
+                 reporter: Any = None, progress: Callable[[str], None] | None = None) -> Path:
     """Write the HTML report of a run and return the page's path.
 
     Args:
@@ -76,6 +77,9 @@ def build_report(store: RunStore, out: str | Path | None = None,
         out: the page (``FILE.html``) or its folder; default ``DIR/report/index.html``.
         compare: stores of other runs to plot beside this one.
         videos: how many duels of the last tournament to replay as GIFs (0: none).
+        executor, workers: how duels are played when a run must be analysed first, and
+            for the round-robin between runs (``compare``).
+        reporter: a :class:`game.coevolution.Reporter` for the progress of those duels.
         progress: called with a line of text before each slow step.
 
     Returns:
@@ -96,32 +100,39 @@ def build_report(store: RunStore, out: str | Path | None = None,
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ReportError(f"cannot create {folder}: {exc.strerror}") from None
-    for old in folder.glob("duel-*.gif"):  # from an earlier report with more videos
-        old.unlink()
+    for old in [*folder.glob("duel-*.gif"), *folder.glob("duel-*-end.png")]:
+        old.unlink()  # from an earlier report with more videos
 
     runs = [store, *compare]
-    analyses = []
-    for s in runs:
-        analyses.append(_analysis(s, say))
+    play = {"executor": executor, "workers": workers, "reporter": reporter}
+    analyses = [_analysis(s, say, play) for s in runs]
     names = _run_names(runs)
     sections: list[tuple[str, str, str]] = []  # (anchor, title, html)
     sections.append(("run", "Run", _run_section(store)))
-    say("report: plots")
-    sections.append(("elo", "Elo per generation",
-                     _elo_section(folder, analyses, names)))
-    sections.append(("coverage", "Coverage and QD-score",
-                     _coverage_section(folder, analyses, names)))
-    sections.append(("novelty", "Open-endedness and solution size",
-                     _novelty_section(folder, analyses, names)))
-    sections.append(("pca", "Behaviour space", _pca_section(folder, store, analyses[0])))
+    measures = (("elo", "Elo"), ("coverage", "Coverage and QD-score"),
+                ("novelty", "Open-endedness and size"), ("pca", "Behaviour space"))
+    if "error" in analyses[0]:
+        why = _note("Not available: this run cannot be analysed here ("
+                    f"{html.escape(analyses[0]['error'])}). A stored analysis is reused: run "
+                    "<code>game analyze</code> with the options it needs, then the report.")
+        sections.extend((anchor, title, why) for anchor, title in measures)
+    else:
+        say("report: plots")
+        made = (_elo_section(folder, analyses, names),
+                _coverage_section(folder, analyses, names),
+                _novelty_section(folder, analyses, names),
+                _pca_section(folder, store, analyses[0]))
+        sections.extend((a, t, m) for (a, t), m in zip(measures, made, strict=True))
     sections.append(("archive", "Archive", _archive_section(folder, store)))
     say("report: lineage")
-    sections.append(("lineage", "Lineage of the best final task",
+    sections.append(("lineage", "Lineage",
                      _lineage_section(folder, store, analyses[0])))
     say("report: replaying duels")
     sections.append(("duels", "Duels", _duels_section(folder, store, videos)))
     if compare:
-        sections.append(("compare", "Comparison", _compare_section(runs, analyses, names)))
+        say("report: comparing runs (round-robin of their best solutions)")
+        sections.append(("compare", "Comparison",
+                         _compare_section(folder, runs, analyses, names, play)))
     page.write_text(_page(store, sections), encoding="utf-8")
     return page
 
@@ -129,15 +140,23 @@ def build_report(store: RunStore, out: str | Path | None = None,
 # -- data ------------------------------------------------------------------------------------
 
 
-def _analysis(store: RunStore, say: Callable[[str], None]) -> dict[str, Any]:
-    """The stored analysis of a run, or a fresh one when it has none."""
-    from . import analyze, stored
+def _analysis(store: RunStore, say: Callable[[str], None], play: dict[str, Any]
+              ) -> dict[str, Any]:
+    """The stored analysis of a run, or a fresh one when it has none; ``{"error": why}`` when
+    the run cannot be analysed (e.g. a run of one generation has no tournament between
+    generations of both sides), so that the rest of the report is still written."""
+    from ..config import ConfigError
+    from ..plugins import PluginError
+    from . import AnalysisError, analyze, stored
 
     found = stored(store)
     if found is not None:
         return found
     say(f"report: analysing {store.path.parent} (the intergenerational tournament)")
-    return analyze(store)
+    try:
+        return analyze(store, **{k: v for k, v in play.items() if v is not None})
+    except (AnalysisError, ConfigError, PluginError) as exc:
+        return {"error": str(exc)}
 
 
 def _run_names(runs: Sequence[RunStore]) -> list[str]:
@@ -173,6 +192,16 @@ def _figure(width: float, height: float):
 def _save(fig, folder: Path, name: str) -> str:
     fig.savefig(folder / name, dpi=100)
     return name
+
+
+def _cmap(side: str):
+    """The side's sequential colour map without its near-white end, so that the lowest values
+    still show on a white background."""
+    from matplotlib import colormaps
+    from matplotlib.colors import ListedColormap
+
+    base = colormaps["Reds" if side == RED else "Blues"]
+    return ListedColormap(base(np.linspace(0.25, 1.0, 256)))
 
 
 def _img(name: str, alt: str) -> str:
@@ -225,11 +254,15 @@ def _elo_section(folder: Path, analyses: list[dict[str, Any]], names: list[str])
     name = _measure_plot(folder, "elo.png", analyses, names, [("elo", "mean Elo")])
     if name is None:
         return _note("No Elo ratings: the analysis has no generation of either side.")
+    a = analyses[0]
+    played = ""
+    if a.get("duels") is not None:
+        played = f" ({a['duels']:,} duels, {a.get('invalid_duels', 0):,} invalid)"
     return (_img(name, "Elo per generation and side")
             + _note("Mean Elo rating of each generation's tasks in the intergenerational "
-                    "tournament (every task of the analysed generations of one side against "
-                    "every task of the other's). A side that keeps improving rises; ratings "
-                    "are relative to the tournament, mean 1500.")
+                    f"tournament{played}: every task of the analysed generations of one side "
+                    "against every task of the other's. A side that keeps improving rises; "
+                    "ratings are relative to this tournament, mean 1500.")
             + _measure_table(analyses[0], [("elo", "Elo", "{:.0f}")]))
 
 
@@ -240,14 +273,15 @@ def _coverage_section(folder: Path, analyses: list[dict[str, Any]], names: list[
         return _note("No coverage: the tournament has no valid duel with a behaviour.")
     grid = analyses[0].get("grid") or {}
     if "bin_size" in grid:
-        where = (f"bins of {grid['bin_size']:g} on the raw 2-D descriptor (the descriptor is "
+        where = (f"square cells of side {grid['bin_size']:g} on the raw 2-D descriptor (it is "
                  "2-D, so no PCA is needed)")
     else:
         bins = grid.get("bins", 100)
-        where = f"a {bins}&times;{bins} grid over the 2-D PCA of all tournament behaviours"
+        where = (f"a {bins}&times;{bins} grid over the 2-D PCA of all tournament behaviours, "
+                 "min&ndash;max scaled")
     return (_img(name, "coverage and QD-score per generation")
-            + _note(f"Each generation's tournament duels placed on {where}, min&ndash;max "
-                    "scaled; coverage is the share of cells holding a duel of the side's "
+            + _note(f"Each generation's tournament duels placed on {where}; coverage is the "
+                    "share of cells holding a duel of the side's "
                     "generation, QD-score the sum over cells of the side's best score there "
                     "(the domain's score of a duel, in [0, 1]) divided by the number of cells.")
             + _measure_table(analyses[0], [("coverage", "coverage", "{:.3f}"),
@@ -281,8 +315,10 @@ def _measure_table(analysis: dict[str, Any], cols: list[tuple[str, str, str]]) -
             cells = []
             for key, _, fmt in cols:
                 v = ((analysis.get(key) or {}).get(side) or {}).get(str(g))
-                cells.append(f"<td>{fmt.format(v) if v is not None and np.isfinite(v) else '&ndash;'}</td>")
-            rows.append((g, f'<tr><td>{g}</td><td class="{side}">{side}</td>{"".join(cells)}</tr>'))
+                ok = v is not None and np.isfinite(v)
+                cells.append(f"<td>{fmt.format(v) if ok else '&ndash;'}</td>")
+            row = f'<tr><td>{g}</td><td class="{side}">{side}</td>{"".join(cells)}</tr>'
+            rows.append((g, row))
     if not rows:
         return ""
     head = "".join(f"<th>{html.escape(label)}</th>" for _, label, _ in cols)
@@ -314,13 +350,14 @@ def _pca_section(folder: Path, store: RunStore, analysis: dict[str, Any]) -> str
     fig = _figure(10.0, 4.4)
     axes = fig.subplots(1, 2, sharex=True, sharey=True)
     size = float(np.clip(4000 / len(xy), 1.0, 25.0))
-    for ax, side, cmap in ((axes[0], RED, "Reds"), (axes[1], BLUE, "Blues")):
+    for ax, side in zip(axes, (RED, BLUE), strict=True):
         fitness = points[f"fitness_{side}"]
         order = np.argsort(fitness, kind="stable")  # best on top
-        sc = ax.scatter(xy[order, 0], xy[order, 1], c=fitness[order], s=size, cmap=cmap,
+        sc = ax.scatter(xy[order, 0], xy[order, 1], c=fitness[order], s=size, cmap=_cmap(side),
                         edgecolors="none", alpha=0.85)
         fig.colorbar(sc, ax=ax, label=f"{side.capitalize()}'s fitness")
-        ax.set(xlabel=labels[0], ylabel=labels[1], title=f"coloured by {side.capitalize()}'s fitness")
+        ax.set(xlabel=labels[0], ylabel=labels[1],
+               title=f"coloured by {side.capitalize()}'s fitness")
         ax.set_aspect("equal" if pca else "auto")
     name = _save(fig, folder, "pca.png")
     return (_img(name, "tournament behaviours, coloured by fitness")
@@ -342,9 +379,9 @@ def _archive_section(folder: Path, store: RunStore) -> str:
     for row in rows:
         if row["generation"] > 0 and store.elites(row["generation"]):
             last[row["side"]] = row["generation"]
-    all_b = np.array([b for (b,) in store.conn.execute("SELECT behaviour FROM elites")])
-    all_b = np.stack([np.frombuffer(b, np.float32) for b in all_b]).astype(np.float64)
-    lo, hi = np.nanmin(all_b, axis=0), np.nanmax(all_b, axis=0)
+    every = np.stack([np.frombuffer(b, np.float32) for (b,) in
+                      store.conn.execute("SELECT behaviour FROM elites")]).astype(np.float64)
+    lo, hi = np.nanmin(every, axis=0), np.nanmax(every, axis=0)
     hi = np.where(hi > lo, hi, lo + 1.0)
     sides = [s for s in (RED, BLUE) if s in last]
     fig = _figure(4.8 * len(sides), 4.2)
@@ -362,7 +399,7 @@ def _archive_section(folder: Path, store: RunStore) -> str:
                 grid[j, i] = f
         im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto",
                        extent=(lo[0], hi[0], lo[1], hi[1]),
-                       cmap="Reds" if side == RED else "Blues")
+                       cmap=_cmap(side))
         fig.colorbar(im, ax=ax, label="best fitness in bin")
         filled = int(np.isfinite(grid).sum())
         ax.set(xlabel="descriptor 1", ylabel="descriptor 2",
@@ -375,7 +412,7 @@ def _archive_section(folder: Path, store: RunStore) -> str:
             + _note("The final elites of the last generation of each side (all tasks' "
                     f"archives together), binned on a {ARCHIVE_BINS}&times;{ARCHIVE_BINS} grid "
                     "over the range of every elite of the run; colour is the best fitness in "
-                    "each bin, white bins are empty. " + "; ".join(texts) + "."))
+                    "each bin, white bins are empty. G" + "; ".join(texts)[1:] + "."))
 
 
 def _best_final_task(store: RunStore, analysis: dict[str, Any]) -> tuple[int, str] | None:
@@ -426,36 +463,38 @@ def _lineage_section(folder: Path, store: RunStore, analysis: dict[str, Any]) ->
 
     from matplotlib.collections import LineCollection
 
-    fig = _figure(10.0, 4.2)
+    # one column per generation, equally wide; inside it solutions in creation (id) order
+    pos = {}
+    for k, g in enumerate(gens):
+        ids = sorted(n["id"] for n in nodes if n["generation"] == g)
+        for r, sid in enumerate(ids):
+            pos[sid] = (k - 0.4 + 0.8 * (r + 0.5) / len(ids), depth.get(sid, 0))
+    top = max(depth.values())
+    fig = _figure(10.0, min(6.0, 3.0 + 0.2 * top))
     ax = fig.subplots()
-    pos = {n["id"]: (n["id"], depth.get(n["id"], 0)) for n in nodes}
     segments = [(pos[p], pos[n["id"]]) for n in nodes for p in n["parents"] if p in pos]
-    ax.add_collection(LineCollection(segments, colors="0.55", linewidths=0.6,
+    ax.add_collection(LineCollection(segments, colors="0.5", linewidths=0.6,
                                      alpha=0.6 if len(segments) < 500 else 0.25, zorder=1))
+    for k in range(len(gens)):
+        ax.axvspan(k - 0.47, k + 0.47, color="0.95", zorder=0)
     for side in (RED, BLUE):
         mine = [n for n in nodes if n["side"] == side and n["parents"]]
         if mine:
             ax.scatter([pos[n["id"]][0] for n in mine], [pos[n["id"]][1] for n in mine],
                        s=14, color=SIDE_COLOURS[side], zorder=2, label=f"{side} ancestor")
     ax.scatter([pos[n["id"]][0] for n in origins], [pos[n["id"]][1] for n in origins],
-               s=70, marker="*", color="#f2b705", edgecolors="black", linewidths=0.6, zorder=3,
+               s=80, marker="*", color="#f2b705", edgecolors="black", linewidths=0.6, zorder=3,
                label="random origin")
-    ax.scatter([best], [0], s=130, marker="D", facecolors="none", edgecolors="black",
+    ax.scatter([pos[best][0]], [0], s=120, marker="D", facecolors="none", edgecolors="black",
                linewidths=1.5, zorder=4, label=f"best final task #{best}")
-    # generation bands: solution ids are allocated in creation order
-    spans = {}
-    for n in nodes:
-        lo, hi = spans.get(n["generation"], (n["id"], n["id"]))
-        spans[n["generation"]] = (min(lo, n["id"]), max(hi, n["id"]))
-    top = max(depth.values()) if depth else 0
-    for k, g in enumerate(gens):
-        lo, hi = spans[g]
-        ax.axvspan(lo - 0.5, hi + 0.5, color="0.93" if k % 2 == 0 else "0.86", zorder=0)
-        ax.text((lo + hi) / 2, top + 0.6, f"g{g}", ha="center", va="bottom", fontsize=8)
-    ax.set_ylim(top + 1.6, -0.8)
-    ax.autoscale(axis="x")
-    ax.set(xlabel="solution id (creation order)", ylabel="steps of descent from the best task")
-    ax.legend(fontsize=8, loc="lower left")
+    side_of = {n["generation"]: n["side"] for n in nodes}
+    ax.set_xticks(range(len(gens)), [f"{g} ({side_of[g]})" for g in gens])
+    ax.set_xlim(-0.5, len(gens) - 0.5)
+    ax.set_ylim(top + 0.6, -0.6)
+    ax.yaxis.get_major_locator().set_params(integer=True)
+    ax.set(xlabel="generation (solutions in creation order)",
+           ylabel="steps back from the best task")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     name = _save(fig, folder, "lineage.png")
 
     line = [by_id[best]]
@@ -466,24 +505,28 @@ def _lineage_section(folder: Path, store: RunStore, analysis: dict[str, Any]) ->
     body = []
     for n in rows:
         if n is None:
-            body.append(f'<tr><td colspan="6">&hellip; {len(line) - LINE_ROWS} more &hellip;</td></tr>')
+            hidden = len(line) - LINE_ROWS
+            body.append(f'<tr><td colspan="6">&hellip; {hidden} more &hellip;</td></tr>')
             continue
         genome = json.dumps(n["genome"], separators=(",", ":"))
         if len(genome) > 160:
             genome = genome[:157] + "..."
         if isinstance(n["genome"], list) and all(isinstance(x, float) for x in n["genome"]):
             genome = "[" + ", ".join(f"{x:.3f}" for x in n["genome"]) + "]"
+        parents = ", ".join(map(str, n["parents"])) or "random"
         body.append(
             f'<tr><td>{n["id"]}</td><td class="{n["side"]}">{n["side"]}</td>'
-            f'<td>{n["generation"]}</td><td>{html.escape(", ".join(map(str, n["parents"])) or "random")}</td>'
-            f'<td><code>{html.escape(n["digest"])}</code></td><td><code>{html.escape(genome)}</code></td></tr>')
+            f'<td>{n["generation"]}</td><td>{html.escape(parents)}</td>'
+            f'<td><code>{html.escape(n["digest"])}</code></td>'
+            f"<td><code>{html.escape(genome)}</code></td></tr>")
     table = ("<table><tr><th>id</th><th>side</th><th>generation</th><th>parents</th>"
              "<th>digest</th><th>genome</th></tr>" + "".join(body) + "</table>")
     return (_img(name, "lineage chart")
-            + _note(f"Solution #{best}, {why}, has {len(nodes) - 1} ancestors over "
-                    f"generations {', '.join(map(str, gens))}, descending from {len(origins)} "
-                    "random solutions. Each line joins a parent to its child; bands are "
-                    "generations. Below, its line of first parents back to a random origin "
+            + _note(f"Solution #{best} (created in generation {by_id[best]['generation']}), "
+                    f"{why}, has {len(nodes) - 1} ancestors; its ancestry spans generations "
+                    f"{', '.join(map(str, gens))} and descends from {len(origins)} random "
+                    "solutions. Each line joins a parent to its child, one step back; bands "
+                    "are generations. Below, its line of first parents back to a random origin "
                     f"({len(line)} solutions); `game lineage` prints the whole ancestry.")
             + table)
 
@@ -511,6 +554,12 @@ def _pick_duels(duels: list[dict[str, Any]], n: int) -> list[tuple[str, dict[str
     return out
 
 
+def _write_png(frame: np.ndarray, path: Path) -> None:
+    from PIL import Image
+
+    Image.fromarray(frame).save(path)
+
+
 def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
     row = store.conn.execute("SELECT MAX(generation) FROM tournament").fetchone()
     if row[0] is None:
@@ -528,10 +577,14 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
     n_steps = int(replayer.evaluator.n_steps)
     steps = frame_timesteps(n_steps, min(n_steps, MAX_GIF_FRAMES))
     fps = float(np.clip(len(steps) / GIF_SECONDS, 2.0, 30.0))
-    sides = {sid: (side, gen) for sid, side, gen in store.conn.execute(
-        "SELECT id, side, generation FROM solutions WHERE id IN (SELECT red_id FROM tournament"
+    generation = dict(store.conn.execute(
+        "SELECT id, generation FROM solutions WHERE id IN (SELECT red_id FROM tournament"
         " WHERE generation = ? UNION SELECT blue_id FROM tournament WHERE generation = ?)",
-        (g, g))}
+        (g, g)))
+
+    def gen_of(sid: int) -> str:
+        return str(generation.get(sid, "?"))
+
     cards = []
     for k, (title, d) in enumerate(_pick_duels(store.duels(g), n_videos), start=1):
         red, blue = d["red_id"], d["blue_id"]
@@ -541,8 +594,10 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
             cards.append(f'<figure class="duel"><figcaption><b>{title}</b>: '
                          f"{html.escape(str(exc))}</figcaption></figure>")
             continue
-        name = f"duel-{k}.gif"
-        write_video(upscale(frames, GIF_MIN_SIZE), folder / name, fps=fps)
+        name, still = f"duel-{k}.gif", f"duel-{k}-end.png"
+        big = upscale(frames, GIF_MIN_SIZE)
+        write_video(big, folder / name, fps=fps)
+        _write_png(big[-1], folder / still)
         same = np.isclose(outcome.fitness_red, d["fitness_red"]) and \
             np.isclose(outcome.fitness_blue, d["fitness_blue"])
         check = ("replayed: the same" if same else
@@ -550,10 +605,11 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
                  f"{outcome.fitness_blue:.3f}, not the stored result (is the domain "
                  "deterministic, and its plugin the version of the run?)</span>")
         cards.append(
-            f'<figure class="duel"><img src="{name}" alt="{html.escape(title)}">'
+            f'<figure class="duel"><div class="pair"><img src="{name}" alt="{html.escape(title)}">'
+            f'<img src="{still}" alt="last step of the duel"></div>'
             f"<figcaption><b>{title}</b><br>"
-            f'<span class="red">red #{red}</span> (generation {sides.get(red, ("", "?"))[1]}) vs '
-            f'<span class="blue">blue #{blue}</span> (generation {sides.get(blue, ("", "?"))[1]})<br>'
+            f'<span class="red">red #{red}</span> (generation {gen_of(red)}) vs '
+            f'<span class="blue">blue #{blue}</span> (generation {gen_of(blue)})<br>'
             f"fitness red {d['fitness_red']:.3f}, blue {d['fitness_blue']:.3f}; {check}<br>"
             f"<code>game replay DIR --red {red} --blue {blue} --out duel.mp4</code>"
             "</figcaption></figure>")
@@ -562,36 +618,77 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
     return (_note(f"Duels of the last tournament (generation {g}: its new tasks against the "
                   f"previous ones), re-simulated from the run store with the run's duel seed "
                   f"and rendered at {len(steps)} of {n_steps} steps, {fps:.1f} frames per "
-                  "second.")
+                  "second; beside each animation, its last step.")
             + '<div class="duels">' + "".join(cards) + "</div>")
 
 
-def _compare_section(runs: Sequence[RunStore], analyses: list[dict[str, Any]],
-                     names: list[str]) -> str:
+def _compare_section(folder: Path, runs: Sequence[RunStore], analyses: list[dict[str, Any]],
+                     names: list[str], play: dict[str, Any]) -> str:
+    from . import AnalysisError
+    from .compare import compare
+
     base = runs[0].meta("config")
-    head = ("<tr><th>run</th><th>settings that differ</th><th>generations</th>"
+    head = ("<tr><th>run</th><th>settings that differ from this run</th><th>generations</th>"
             "<th>final Elo red / blue</th><th>final coverage red / blue</th>"
             "<th>final QD-score red / blue</th></tr>")
     body = []
     for store, analysis, name in zip(runs, analyses, names, strict=True):
-        config = store.meta("config")
-        diff = _config_diff(base, config)
+        diff = "(this run)" if store is runs[0] else _config_diff(base, store.meta("config"))
         cells = []
         for key, fmt in (("elo", "{:.0f}"), ("coverage", "{:.3f}"), ("qd_score", "{:.3f}")):
             vals = [_last(analysis, key, s) for s in (RED, BLUE)]
             cells.append(" / ".join(fmt.format(v) if v is not None else "&ndash;" for v in vals))
-        n = max([0, *analysis.get("generations", {}).get("red", []),
-                 *analysis.get("generations", {}).get("blue", [])])
-        if store is runs[0]:
-            diff = "(this run)"
+        gens = analysis.get("generations", {})
+        n = max([0, *gens.get("red", []), *gens.get("blue", [])])
         body.append(f"<tr><td>{html.escape(name)}</td><td>{html.escape(diff or 'none')}</td>"
                     f"<td>{n}</td><td>{cells[0]}</td><td>{cells[1]}</td><td>{cells[2]}</td></tr>")
-    return ("<table>" + head + "".join(body) + "</table>"
-            + _note("The curves of every run are in the plots above, this run first (thicker "
-                    "line). Each run's Elo, coverage and QD-score come from its own analysis: "
-                    "Elo is relative to that run's own tournament and the PCA is fitted per run, "
-                    "so compare shapes and trends here, and use <code>game compare</code> for the "
-                    "round-robin Elo between runs and its significance tests."))
+    own = ("<h3>Each run's own analysis</h3><table>" + head + "".join(body) + "</table>"
+           + _note("The curves of every run are in the plots above, this run first (thicker "
+                   "line). These numbers come from each run's own analysis: its Elo is relative "
+                   "to its own tournament and its PCA is its own, so compare trends here and "
+                   "the round-robin below for quality."))
+    try:
+        result = compare(list(runs), names, **{k: v for k, v in play.items() if v is not None})
+    except AnalysisError as exc:
+        return own + _note(f"No round-robin between the runs: {html.escape(str(exc))}.")
+    elo = result["elo"]
+    fig = _figure(max(5.0, 1.3 * len(names) + 2.0), 3.6)
+    ax = fig.subplots()
+    ax.boxplot([elo[n] for n in names], showfliers=False)
+    rng = np.random.default_rng(0)
+    for i, n in enumerate(names, start=1):
+        ax.scatter(i + rng.uniform(-0.12, 0.12, len(elo[n])), elo[n], s=10, color=f"C{i - 1}",
+                   zorder=3)
+    ax.set_xticks(range(1, len(names) + 1), names, rotation=15)
+    ax.set(ylabel="Elo in the round-robin", title=f"best {result['top']} of each side per run")
+    ax.grid(alpha=0.3, axis="y")
+    name = _save(fig, folder, "compare-elo.png")
+    one_variant = len(result["variants"]) == 1
+    rows = "".join(
+        f"<tr><td>{html.escape(r['run'])}</td>"
+        f"<td>{'one variant' if one_variant else html.escape(r['variant'])}</td>"
+        f"<td>{r['elo_mean']:.0f}</td><td>{r['elo_median']:.0f}</td>"
+        f"<td>{r['coverage_red']:.3f} / {r['coverage_blue']:.3f}</td>"
+        f"<td>{r['qd_score_red']:.3f} / {r['qd_score_blue']:.3f}</td></tr>"
+        for r in result["table"])
+    table = ("<table><tr><th>run</th><th>variant</th><th>Elo mean</th><th>Elo median</th>"
+             "<th>coverage red / blue</th><th>QD-score red / blue</th></tr>" + rows + "</table>")
+    tests = "".join(
+        f"<tr><td>{html.escape(t['a'])}</td><td>{html.escape(t['b'])}</td><td>{t['u']:.1f}</td>"
+        f"<td>{t['p']:.3g}</td><td>{t['p_bonferroni']:.3g}</td></tr>"
+        for t in result["mann_whitney"])
+    tests = ("<table><tr><th>variant</th><th>against</th><th>U</th><th>p</th>"
+             "<th>p (Bonferroni)</th></tr>" + tests + "</table>") if tests else _note(
+        "All runs are one variant (they differ only in their seeds): no test between variants.")
+    ratio = (result.get("pca") or {}).get("explained_variance_ratio") or []
+    pca = ", ".join(f"{100 * v:.0f}%" for v in ratio)
+    return ("<h3>Round-robin of the best solutions</h3>" + _img(name, "round-robin Elo per run")
+            + _note(f"The {result['top']} best solutions of each side of each run (by Elo in "
+                    "their own run) in one round-robin, as the paper's quality measure; Elo over "
+                    "that round-robin. Coverage and QD-score below are averaged over "
+                    "generations on one PCA fitted over every run's tournament (explained "
+                    f"variance {pca}), so they are comparable between runs.")
+            + table + "<h3>Mann&ndash;Whitney U between variants</h3>" + tests + own)
 
 
 def _config_diff(base: dict[str, Any], other: dict[str, Any]) -> str:
@@ -622,8 +719,8 @@ def _run_section(store: RunStore) -> str:
     items += [(f"components.{k}", v) for k, v in (config.get("components") or {}).items()]
     items += [(f"domain.{k}", v) for k, v in (config.get("domain") or {}).items()]
     items += [(f"descriptor.{k}", v) for k, v in (config.get("descriptor") or {}).items()]
-    settings = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(json.dumps(v))}</td></tr>"
-                       for k, v in items)
+    pairs = [f"<th>{html.escape(k)}</th><td>{html.escape(json.dumps(v))}</td>" for k, v in items]
+    settings = "".join(f"<tr>{''.join(pairs[i : i + 3])}</tr>" for i in range(0, len(pairs), 3))
     versions = ", ".join(f"{html.escape(k)} {html.escape(str(v))}"
                          for k, v in summary["versions"].items()) or "not recorded"
 
@@ -638,10 +735,14 @@ def _run_section(store: RunStore) -> str:
         for g in summary["generations"])
     return (f'<p>Run <code>{html.escape(str(store.path.parent))}</code>: status '
             f'<b>{html.escape(str(summary["status"]))}</b>; versions: {versions}.</p>'
-            '<div class="cols"><table class="settings">' + settings + "</table>"
             "<table><tr><th>gen</th><th>side</th><th>phase</th><th>tasks</th><th>elites</th>"
             "<th>best fitness</th><th>mean fitness</th><th>evaluations</th><th>invalid</th>"
-            "<th>tournament duels</th></tr>" + gens + "</table></div>")
+            "<th>tournament duels</th></tr>" + gens + "</table>"
+            + _note("Per generation: the evolved side, its tasks, the final elites of all its "
+                    "tasks' archives and their fitness against their task, the new evaluations "
+                    "(bootstrap excluded) and the duels of its tournament (new tasks against "
+                    "the previous ones).")
+            + "<h3>Settings</h3><table class=\"settings\">" + settings + "</table>")
 
 
 CSS = """
@@ -657,13 +758,13 @@ table { border-collapse: collapse; font-size: 0.85em; margin: 0.6em 0; }
 th, td { border: 1px solid #ddd; padding: 0.2em 0.5em; text-align: left; vertical-align: top; }
 th { background: #f4f4f6; }
 td code { font-size: 0.95em; word-break: break-all; }
-.cols { display: flex; flex-wrap: wrap; gap: 1.5em; align-items: flex-start; }
 .red { color: #c62828; font-weight: 600; }
 .blue { color: #1f4fb4; font-weight: 600; }
 .warn { color: #b00020; font-weight: 600; }
 .duels { display: flex; flex-wrap: wrap; gap: 1.2em; }
-figure.duel { margin: 0; max-width: 330px; }
-figure.duel img { width: 256px; height: auto; image-rendering: pixelated; border: 1px solid #ccc; }
+figure.duel { margin: 0; max-width: 500px; }
+figure.duel .pair { display: flex; gap: 6px; }
+figure.duel img { width: 240px; height: auto; image-rendering: pixelated; border: 1px solid #ccc; }
 figcaption { font-size: 0.85em; }
 footer { margin-top: 3em; color: #777; font-size: 0.85em; }
 """

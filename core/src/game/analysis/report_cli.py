@@ -18,15 +18,9 @@ def _user_errors() -> tuple[type[Exception], ...]:
     from ..cli import USER_ERRORS
     from .replay import ReplayError
     from .report import ReportError
+    from .tournament import AnalysisError
 
-    return (*USER_ERRORS, ReplayError, ReportError, *_analysis_errors())
-
-
-def _analysis_errors() -> tuple[type[Exception], ...]:
-    import game.analysis as analysis
-
-    found = getattr(analysis, "AnalysisError", None)
-    return (found,) if isinstance(found, type) else ()
+    return (*USER_ERRORS, AnalysisError, ReplayError, ReportError)
 
 
 def _fail(message: str) -> None:
@@ -72,28 +66,43 @@ def replay(directory, red_id, blue_id, out, fps, scale) -> None:
 @click.command()
 @click.argument("directory", type=click.Path(file_okay=False))
 @click.option("--compare", "compare", multiple=True, type=click.Path(file_okay=False),
-              help="Another run to plot beside this one, repeatable.")
+              help="Another run to compare with this one, repeatable.")
 @click.option("--out", type=click.Path(),
-              help="Page to write (FILE.html) or its directory (default DIRECTORY/report).")
+              help="Page to write (FILE.html) or its folder (default DIRECTORY/report).")
 @click.option("--videos", type=click.IntRange(min=0), default=3, show_default=True,
               help="How many duels of the last tournament to replay as GIFs.")
+@click.option("--executor", default="serial", show_default=True,
+              help="How duels are played when a run is not analysed yet, and for --compare.")
+@click.option("--workers", type=click.IntRange(min=1),
+              help="Worker processes for --executor process (default: one per core).")
 @click.option("--quiet", is_flag=True, help="No progress messages.")
-def report(directory, compare, out, videos, quiet) -> None:
+def report(directory, compare, out, videos, executor, workers, quiet) -> None:
     """Write an HTML report of a run: Elo, coverage, QD-score, PCA, archive, lineage, videos.
 
-    The run is analysed first (`game analyze`) when it has not been yet. The page and its
-    images sit in one folder with relative links only: copy the folder anywhere.
+    A run that has not been analysed yet is analysed first (as `game analyze`). The page and
+    its images sit in one folder with relative links only: copy the folder anywhere.
     """
     from .report import build_report
 
     stores: list[RunStore] = []
+    say = None
     try:
-        store = RunStore.open(directory)
-        stores.append(store)
+        stores.append(RunStore.open(directory))
         for other in compare:
             stores.append(RunStore.open(other))
-        say = None if quiet else (lambda msg: click.echo(msg, err=True))
-        page = build_report(store, out, compare=stores[1:], videos=videos, progress=say)
+        reporter = None
+        if not quiet:
+            from ..progress import RichReporter
+
+            reporter = RichReporter(None)
+            say = reporter.console.print  # lines above the live progress bar
+        options = {"compare": stores[1:], "videos": videos, "executor": executor,
+                   "workers": workers, "progress": say}
+        if reporter is None:
+            page = build_report(stores[0], out, **options)
+        else:
+            with reporter:
+                page = build_report(stores[0], out, reporter=reporter, **options)
     except _user_errors() as exc:
         _fail(str(exc))
     finally:

@@ -67,9 +67,9 @@ def run_config(store: RunStore) -> RunConfig:
 
 
 def parse_generations(text: str | None, n_gen: int) -> list[int]:
-    """``"1-10"``, ``"2,4,6"`` or ``"1-3,8"`` -> sorted generations; None: 1..n_gen."""
+    """``"1-10"``, ``"2,4,6"`` or ``"1-3,8"`` -> sorted generations; None: the default."""
     if not text:
-        return list(range(1, n_gen + 1))
+        return default_generations(n_gen)
     out: set[int] = set()
     for part in text.split(","):
         part = part.strip()
@@ -87,6 +87,12 @@ def parse_generations(text: str | None, n_gen: int) -> list[int]:
         raise AnalysisError(f"generation {bad[0]} is out of range: the run has generations 0 to "
                             f"{n_gen}")
     return sorted(out)
+
+
+def default_generations(n_gen: int) -> list[int]:
+    """Every evolved generation; with a single one (ME, MTMB-ME) also generation 0, the
+    random Blue tasks it was evolved against, so that the tournament has both sides."""
+    return list(range(1, n_gen + 1)) if n_gen >= 2 else [0, 1]
 
 
 def sides(store: RunStore, generations: Sequence[int]) -> tuple[dict[int, list[int]],
@@ -121,8 +127,8 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
         batch: duels per stored batch.
     """
     config = run_config(store)
-    generations = list(generations) if generations is not None else list(
-        range(1, config.n_gen + 1))
+    generations = list(generations) if generations is not None else default_generations(
+        config.n_gen)
     red, blue = sides(store, generations)
     red_ids = list(dict.fromkeys(i for g in sorted(red) for i in red[g]))
     blue_ids = list(dict.fromkeys(i for g in sorted(blue) for i in blue[g]))
