@@ -153,9 +153,9 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     per_side = side_measures(t, s, pts, raw2d, bins, bin_size)
     timings["coverage_novelty"] = time.perf_counter() - t0
 
-    sizes = dict(store.conn.execute(
-        f"SELECT id, size FROM solutions WHERE id IN ({','.join('?' * (len(t.red_ids) + len(t.blue_ids)))})",
-        [*map(int, t.red_ids), *map(int, t.blue_ids)]))
+    ids = [*map(int, t.red_ids), *map(int, t.blue_ids)]
+    marks = ",".join("?" * len(ids))
+    sizes = dict(store.conn.execute(f"SELECT id, size FROM solutions WHERE id IN ({marks})", ids))
     size = {"red": _per_gen(t.red_gens, np.array([sizes[int(i)] for i in t.red_ids])),
             "blue": _per_gen(t.blue_gens, np.array([sizes[int(i)] for i in t.blue_ids]))}
     complexity = _complexity(t)
