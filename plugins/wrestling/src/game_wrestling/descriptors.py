@@ -1,0 +1,65 @@
+"""The wrestling domain's own behaviour descriptors: ``positions`` and ``handcrafted``.
+
+``positions`` (Euclidean, 500-D by default): both robots' voxel-centre positions at the
+evaluator's ``probes`` timesteps (5, evenly spaced, the last at the end of the duel), in arena
+coordinates, flattened. It describes what a video would show (where each robot is and what
+shape it has at a few moments) without a vision model. The dimension is fixed: every robot has
+``grid * grid`` slots in the row-major order of its own grid; an empty voxel sits at its
+robot's centre of mass, so it adds no spread of its own and adding or removing a voxel moves
+one slot by at most a few voxels instead of from an arbitrary origin. Euclidean, because the
+numbers are positions in one shared frame: the distance between two behaviours is how far the
+voxels are from one another (cosine would compare directions from the arena's centre, which
+mean nothing here).
+
+``handcrafted`` (Euclidean, 6-D): for Red then Blue, the mean velocity toward the centre, the
+mean height of the centre of mass and its standard deviation (bounce), each divided by a fixed
+scale (:data:`SCALES`, about the 95th percentile over random duels) so that the three kinds
+weigh alike. Velocity is the paper's measure of quality and what its vision embedding's main
+axis captured; height is posture (tall or flat bodies, lifted or dragged); bounce separates
+hopping and rocking gaits from crawling ones. Time spent ahead is left out: it is the fitness.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from game.components import Descriptor
+
+#: divisors of velocity (voxels/s), height (voxels) and bounce (voxels)
+SCALES = {"velocity": 1.0, "height": 2.0, "bounce": 0.2}
+
+
+class Positions(Descriptor):
+    """Voxel-centre positions of both robots at the evaluator's probe timesteps."""
+
+    metric = "euclidean"
+    needs = frozenset({"voxel_positions"})
+
+    def bind(self, evaluator, renderer) -> None:
+        """The dimension is the evaluator's ``voxel_positions`` length."""
+        self.dim = int(evaluator.features["voxel_positions"])
+
+    def describe(self, outcomes: Sequence, frames: np.ndarray | None) -> np.ndarray:
+        """``(batch, dim)`` float32 positions in voxels."""
+        if not outcomes:
+            return np.zeros((0, self.dim), np.float32)
+        return np.stack([np.asarray(o.features["voxel_positions"], dtype=np.float32)
+                         for o in outcomes])
+
+
+class Handcrafted(Descriptor):
+    """Each robot's velocity toward the centre, mean height and bounce, scaled."""
+
+    metric = "euclidean"
+    needs = frozenset(SCALES)
+    dim = 6
+
+    def describe(self, outcomes: Sequence, frames: np.ndarray | None) -> np.ndarray:
+        """``(batch, 6)`` float32: (velocity, height, bounce) of Red, then of Blue."""
+        rows = [
+            np.concatenate([np.asarray(o.features[k], dtype=np.float64) / s
+                            for k, s in SCALES.items()])[[0, 2, 4, 1, 3, 5]]
+            for o in outcomes
+        ]
+        return np.asarray(rows, dtype=np.float32).reshape(len(rows), self.dim)
