@@ -25,6 +25,8 @@ def test_the_domain_and_its_components_are_registered(wrestling):
     assert domain.descriptors == ("positions", "handcrafted")
     assert (domain.search_space, domain.variation, domain.evaluator, domain.renderer) == (
         "wrestling", "wrestling", "wrestling", "wrestling")
+    # the analysis scores a duel by Red's share of the time closer to the centre
+    assert domain.red_score(0.7, 0.3) == 0.7
     config = resolve("wrestling")
     assert config.components["descriptor"] == "positions"
     assert config.domain["steps"] == 200 and config.domain["frame_size"] == 224

@@ -87,4 +87,6 @@ def register_domains(register):
         config=CONFIG,
         presets=PRESETS,
         help="2-D soft-robot wrestling (the paper's second case study), on pymunk",
+        # Red's share of the timesteps closer to the centre: already a score in [0, 1]
+        score=lambda fitness_red, fitness_blue: fitness_red,
     )
