@@ -1,0 +1,130 @@
+"""Frames to behaviours: preprocessing, one batched forward pass, per-frame normalisation.
+
+Following the paper (section "Using a VEM for behavior space"): a duel's behaviour is the
+concatenation of the embeddings of ``f`` of its frames, each L2-normalised, compared by
+cosine. The paper writes each embedding as ``E_i in [-1, 1]^256``, but CLIP ViT-B/32, the
+model it uses, projects to 512 dimensions, and its behaviours are 2560-D, i.e. 5 x 512: we
+take the model's own projection (512 for ViT-B/32, 5 x 512 = 2560 with the default 5 frames).
+A unit vector's components lie in [-1, 1], as the paper says.
+
+Preprocessing is plain torch (no torchvision, no image processor): uint8 RGB, bilinear
+resize to the model's square input size without a crop (a non-square frame is squashed;
+antialiased when shrinking; in uint8, as PIL resizes for CLIP's own processor), then
+``(x / 255 - mean) / std`` per channel.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from game.components import Descriptor
+from game.model import Outcome
+
+
+class Encoder:
+    """A vision model that embeds preprocessed images (subclasses wrap one model).
+
+    Attributes:
+        name: what the model is, for messages and benchmarks.
+        image_size: the square input size the model expects.
+        mean, std: per-channel normalisation, in [0, 1] units.
+        dim: the embedding size of one image.
+        max_batch: the most images per forward pass: larger batches gain little on a CPU
+            and cost memory (EfficientNet-Lite0 holds ~50 MB of activations per image).
+        channels_last: the model runs in channels-last layout (convolutional networks run
+            faster so on CPUs), so the pixels are made in that layout.
+        model: the torch module.
+    """
+
+    name: str = ""
+    image_size: int = 224
+    mean: tuple[float, float, float] = (0.5, 0.5, 0.5)
+    std: tuple[float, float, float] = (0.5, 0.5, 0.5)
+    dim: int = 0
+    max_batch: int = 64
+    channels_last: bool = False
+    model: Any = None
+
+    def forward(self, pixels: Any) -> Any:
+        """``(N, dim)`` float tensor of embeddings of ``pixels`` ``(N, 3, S, S)``."""
+        raise NotImplementedError
+
+
+def preprocess(images: np.ndarray, encoder: Encoder) -> Any:
+    """``(N, H, W, 3)`` uint8 images as the ``(N, 3, S, S)`` float32 tensor the model reads."""
+    import torch
+    from torch.nn import functional as F
+
+    if images.ndim != 4 or images.shape[-1] != 3:
+        raise ValueError(f"expected (N, H, W, 3) RGB images, got shape {images.shape}")
+    size = encoder.image_size
+    # (N, 3, H, W) as a channels-last view of the frames: no copy
+    x = torch.from_numpy(np.ascontiguousarray(images)).permute(0, 3, 1, 2)
+    if images.shape[1:3] != (size, size):
+        # resized in uint8, as PIL does for CLIP's own processor: torch's uint8 channels-last
+        # kernel is ~10x faster than float's; antialiasing only acts when shrinking
+        x = F.interpolate(x, size=(size, size), mode="bilinear", align_corners=False,
+                          antialias=True)
+    std = torch.tensor(encoder.std, dtype=torch.float32).view(1, 3, 1, 1)
+    mean = torch.tensor(encoder.mean, dtype=torch.float32).view(1, 3, 1, 1)
+    layout = torch.channels_last if encoder.channels_last else torch.contiguous_format
+    out = torch.empty((len(images), 3, size, size), dtype=torch.float32, memory_format=layout)
+    # x * (1 / (255 std)) - mean / std, in one pass from uint8 to float
+    return torch.addcmul(-mean / std, x, 1.0 / (255.0 * std), out=out)
+
+
+def embed(images: np.ndarray, encoder: Encoder) -> np.ndarray:
+    """``(N, dim)`` float32 unit-norm embeddings of ``(N, H, W, 3)`` uint8 images.
+
+    Batched: ``ceil(N / encoder.max_batch)`` forward passes, each preprocessed just before it
+    runs, so at most one chunk of pixels is alive at a time.
+    """
+    import torch
+    from torch.nn import functional as F
+
+    out = np.empty((len(images), encoder.dim), np.float32)
+    step = max(1, encoder.max_batch)
+    with torch.inference_mode():
+        for start in range(0, len(images), step):
+            chunk = encoder.forward(preprocess(images[start : start + step], encoder))
+            out[start : start + step] = F.normalize(chunk.float(), dim=-1).numpy()
+    return out
+
+
+class VisionDescriptor(Descriptor):
+    """``frames`` frames of each duel through ``encoder``, each unit-norm, concatenated.
+
+    Batch semantics: all ``batch x frames`` frames of a call go through the model together,
+    in passes of at most ``encoder.max_batch`` images; the result does not depend on how
+    outcomes are grouped into calls beyond float rounding (differences of ~1e-6 between
+    batch compositions and thread counts, so a run is bitwise reproducible for the same
+    ``batch_size``, ``descriptor.threads``, torch build and machine).
+    """
+
+    metric = "cosine"
+    needs: frozenset[str] = frozenset()
+
+    def __init__(self, encoder: Encoder, frames: int = 5):
+        if frames < 1:
+            raise ValueError(f"descriptor.frames must be at least 1, got {frames}")
+        self.encoder = encoder
+        self.n_frames = frames
+        self.dim = frames * encoder.dim
+
+    def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
+        """``(batch, frames * encoder.dim)`` float32 from ``(batch, frames, H, W, 3)`` uint8."""
+        if frames is None:
+            raise ValueError(f"the {self.encoder.name} descriptor needs frames")
+        frames = np.asarray(frames)
+        if frames.ndim != 5 or frames.shape[:2] != (len(outcomes), self.n_frames):
+            raise ValueError(
+                f"expected frames of shape ({len(outcomes)}, {self.n_frames}, H, W, 3), "
+                f"got {frames.shape}"
+            )
+        if frames.dtype != np.uint8:
+            raise ValueError(f"expected uint8 frames, got {frames.dtype}")
+        b, f = frames.shape[:2]
+        flat = embed(frames.reshape(b * f, *frames.shape[2:]), self.encoder)
+        return flat.reshape(b, f * self.encoder.dim)
