@@ -8,6 +8,7 @@ from game.coevolution import Game, Reporter, select_tasks, side_of
 from game.config import PRESETS, resolve
 from game.model import Outcome
 from game.store import RunStore
+from game.testing import run_content as content
 
 
 def run(tmp_path, name="run", executor="serial", workers=None, presets=(), domain=None,
@@ -24,18 +25,6 @@ def run(tmp_path, name="run", executor="serial", workers=None, presets=(), domai
     store = RunStore.create(tmp_path / name, {"config": config.to_dict()})
     Game(config, store, executor=executor, workers=workers, reporter=reporter).run()
     return store
-
-
-def content(store):
-    q = store.conn.execute
-    return {
-        "solutions": q("SELECT * FROM solutions ORDER BY id").fetchall(),
-        "tasks": q("SELECT * FROM tasks ORDER BY 1, 2").fetchall(),
-        "elites": q("SELECT * FROM elites ORDER BY 1, 2, 3").fetchall(),
-        "tournament": q("SELECT * FROM tournament ORDER BY 1, 2").fetchall(),
-        "generations": q("SELECT generation, side, evaluations, invalid, bootstrap, summary"
-                         " FROM generations ORDER BY 1").fetchall(),
-    }
 
 
 @pytest.mark.slow

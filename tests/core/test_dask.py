@@ -18,14 +18,9 @@ distributed = pytest.importorskip("distributed")
 from game.coevolution import Game  # noqa: E402
 from game.config import resolve  # noqa: E402
 from game.store import RunStore  # noqa: E402
+from game.testing import run_content as content  # noqa: E402
 
 SETTINGS = {"n_gen": 2, "budget": 120, "batch_size": 16, "seed": 5, "checkpoint_every": 32}
-
-
-def content(store):
-    q = store.conn.execute
-    return {t: q(f"SELECT * FROM {t} ORDER BY 1, 2").fetchall()
-            for t in ("solutions", "tasks", "elites", "tournament")}
 
 
 def play(tmp_path, name, executor, settings=SETTINGS, **options):

@@ -8,15 +8,10 @@ pytest.importorskip("game_wrestling")
 from game.coevolution import Game  # noqa: E402
 from game.config import resolve  # noqa: E402
 from game.store import RunStore  # noqa: E402
+from game.testing import run_content as content  # noqa: E402
 
 SETTINGS = {"n_gen": 2, "n_task": 3, "n_cell": 3, "budget": 24, "n_init": 6, "batch_size": 8,
             "seed": 2}
-
-
-def content(store):
-    q = store.conn.execute
-    return {t: q(f"SELECT * FROM {t} ORDER BY 1, 2").fetchall()
-            for t in ("solutions", "tasks", "elites", "tournament")}
 
 
 @pytest.mark.slow

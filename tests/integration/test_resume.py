@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from game.testing import run_content as _content
+
 GAME = [sys.executable, "-m", "game"]
 ARGS = [
     "--plugin", "blotto", "--seed", "11", "--executor", "serial", "--quiet",
@@ -21,24 +23,6 @@ ARGS = [
 
 def _env():
     return {**os.environ, "GAME_LOAD_PLUGINS": "game-blotto"}
-
-
-def _content(directory: Path) -> dict:
-    """Everything a run stores that must not depend on interruptions (timings excluded)."""
-    conn = sqlite3.connect(directory / "run.sqlite")
-    try:
-        out = {
-            table: conn.execute(f"SELECT * FROM {table} ORDER BY 1, 2").fetchall()
-            for table in ("solutions", "tasks", "elites", "tournament")
-        }
-        out["generations"] = conn.execute(
-            "SELECT generation, side, phase, evaluations, invalid, bootstrap, summary"
-            " FROM generations ORDER BY 1").fetchall()
-        out["checkpoints"] = conn.execute("SELECT COUNT(*) FROM checkpoints").fetchall()
-        out["next_id"] = conn.execute("SELECT value FROM meta WHERE key='next_id'").fetchall()
-    finally:
-        conn.close()
-    return out
 
 
 def _progress(directory: Path) -> tuple[int, int, int]:

@@ -27,6 +27,30 @@ import numpy as np
 import pytest
 
 
+def run_content(store: Any) -> dict[str, Any]:
+    """Everything a run store holds that must not depend on the executor, the number of
+    workers or interruptions (timings excluded): compare two runs with ``==``.
+
+    ``store`` is a :class:`game.store.RunStore` or the path of a run directory.
+    """
+    import sqlite3
+    from pathlib import Path
+
+    conn = store.conn if hasattr(store, "conn") else sqlite3.connect(Path(store) / "run.sqlite")
+    q = conn.execute
+    try:
+        out = {t: q(f"SELECT * FROM {t} ORDER BY 1, 2, 3").fetchall()
+               for t in ("solutions", "tasks", "elites", "tournament")}
+        out["generations"] = q("SELECT generation, side, phase, evaluations, invalid, bootstrap,"
+                               " summary FROM generations ORDER BY 1").fetchall()
+        out["checkpoints"] = q("SELECT COUNT(*) FROM checkpoints").fetchall()
+        out["next_id"] = q("SELECT value FROM meta WHERE key = 'next_id'").fetchall()
+    finally:
+        if not hasattr(store, "conn"):
+            conn.close()
+    return out
+
+
 @pytest.fixture
 def game_plugins(monkeypatch: pytest.MonkeyPatch):
     """Call with distribution names: only those plugins (and the built-ins) are loaded."""
