@@ -5,7 +5,6 @@ import json
 import numpy as np
 import pytest
 from click.testing import CliRunner
-
 from game import hookimpl, plugins
 from game.analysis import analyze, tournament_points
 from game.analysis.compare import compare

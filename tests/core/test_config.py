@@ -1,7 +1,6 @@
 """Configuration layers, their precedence, and the values --set understands."""
 
 import pytest
-
 from game.config import CORE_DEFAULTS, ConfigError, parse_sets, parse_value, resolve
 
 

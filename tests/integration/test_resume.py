@@ -10,7 +10,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from game.testing import run_content as _content
 
 GAME = [sys.executable, "-m", "game"]
