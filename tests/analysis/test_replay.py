@@ -11,17 +11,13 @@ from click.testing import CliRunner
 from game import plugins
 from game.analysis.replay import Replayer, ReplayError, render_duel, upscale, write_video
 from game.analysis.report_cli import replay
-from game.coevolution import Game
-from game.config import resolve
 from game.store import RunStore
+from game.testing import make_run as run_blotto
 
 
 def make_run(directory, **overrides):
-    settings = {"n_gen": 2, "budget": 150, "batch_size": 16, **overrides}
-    config = resolve("blotto", overrides=settings)
-    store = RunStore.create(directory, {"config": config.to_dict()})
-    Game(config, store, executor="serial").run()
-    return store
+    return run_blotto(directory, "blotto", **{"n_gen": 2, "budget": 150, "batch_size": 16,
+                                             **overrides})
 
 
 @pytest.fixture(scope="module")

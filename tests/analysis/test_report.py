@@ -10,20 +10,16 @@ from click.testing import CliRunner
 from game import plugins
 from game.analysis.report import build_report
 from game.analysis.report_cli import report
-from game.coevolution import Game
-from game.config import resolve
 from game.store import RunStore
+from game.testing import make_run as run_blotto
 from PIL import Image
 
 SECTIONS = ("run", "elo", "coverage", "novelty", "pca", "archive", "lineage", "duels")
 
 
 def make_run(directory, **overrides):
-    settings = {"n_gen": 3, "budget": 150, "batch_size": 16, **overrides}
-    config = resolve("blotto", overrides=settings)
-    store = RunStore.create(directory, {"config": config.to_dict()})
-    Game(config, store, executor="serial").run()
-    return store
+    return run_blotto(directory, "blotto", **{"n_gen": 3, "budget": 150, "batch_size": 16,
+                                             **overrides})
 
 
 @pytest.fixture(scope="module")

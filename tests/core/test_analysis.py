@@ -16,14 +16,12 @@ from game.cli import cli
 from game.coevolution import Game
 from game.config import resolve
 from game.store import RunStore
+from game.testing import make_run as run_blotto
 
 
 def make_run(tmp_path, name="run", **core):
-    settings = {"n_gen": 4, "budget": 150, "batch_size": 16, **core}
-    config = resolve("blotto", overrides=settings)
-    store = RunStore.create(tmp_path / name, {"config": config.to_dict()})
-    Game(config, store, executor="serial").run()
-    return store
+    return run_blotto(tmp_path / name, "blotto", **{"n_gen": 4, "budget": 150, "batch_size": 16,
+                                                   **core})
 
 
 # -- Elo ------------------------------------------------------------------------------------

@@ -27,6 +27,22 @@ import numpy as np
 import pytest
 
 
+def make_run(directory: Any, plugin: str, presets: tuple[str, ...] = (), *,
+             executor: str = "serial", **settings: Any):
+    """Run GAME on ``plugin`` into a new run store at ``directory`` and return the store.
+
+    ``settings`` are config overrides (``n_gen=2``, ``domain={...}``); for tests of your own.
+    """
+    from game.coevolution import Game
+    from game.config import resolve
+    from game.store import RunStore
+
+    config = resolve(plugin, presets, overrides=settings)
+    store = RunStore.create(directory, {"config": config.to_dict()})
+    Game(config, store, executor=executor).run()
+    return store
+
+
 def run_content(store: Any) -> dict[str, Any]:
     """Everything a run store holds that must not depend on the executor, the number of
     workers or interruptions (timings excluded): compare two runs with ``==``.

@@ -21,8 +21,13 @@ def _open(directory: str) -> RunStore:
 
 
 def _reporter(quiet: bool):
+    """A progress bar (a context manager), or a silent reporter with ``--quiet``."""
+    from contextlib import nullcontext
+
     if quiet:
-        return None
+        from ..coevolution import Reporter
+
+        return nullcontext(Reporter())
     from ..progress import RichReporter
 
     return RichReporter(None)
@@ -62,11 +67,7 @@ def analyze(directory, generations, robustness_seed, bins, bin_size, executor, w
     def go():
         n_gen = run_config(store).n_gen
         gens = parse_generations(generations, n_gen) if generations else None
-        reporter = _reporter(quiet)
-        if reporter is None:
-            return run_analysis(store, gens, executor=executor, workers=workers, bins=bins,
-                                bin_size=bin_size, robustness_seed=robustness_seed)
-        with reporter:
+        with _reporter(quiet) as reporter:
             return run_analysis(store, gens, executor=executor, workers=workers, bins=bins,
                                 bin_size=bin_size, robustness_seed=robustness_seed,
                                 reporter=reporter)
@@ -134,11 +135,7 @@ def compare(directories, top, executor, workers, as_json, quiet):
     stores = [_open(d) for d in directories]
 
     def go():
-        reporter = _reporter(quiet)
-        if reporter is None:
-            return run_compare(stores, list(directories), top=top, executor=executor,
-                               workers=workers)
-        with reporter:
+        with _reporter(quiet) as reporter:
             return run_compare(stores, list(directories), top=top, executor=executor,
                                workers=workers, reporter=reporter)
 
