@@ -286,3 +286,43 @@ def test_a_crash_inside_a_generation_resumes_exactly_with_every_archive(tmp_path
         assert content(RunStore.open(tmp_path / "crashed")) == reference
     finally:
         plugins.unregister_plugin("crashing-plugin")
+
+
+@pytest.fixture
+def named_space():
+    from game_blotto import Allocations
+
+    class WithStartingAllocation(Allocations):
+        def named_genomes(self, side):
+            even = np.full(self.fields, 1.0 / self.fields)
+            return {"even": [even], "broken": [np.ones(self.fields)]}
+
+    class P:
+        @hookimpl
+        def register_search_spaces(register):
+            register("blotto-named", WithStartingAllocation, options={"fields": 5})
+
+    plugins.register_plugin(P, "named-plugin")
+    yield
+    plugins.unregister_plugin("named-plugin")
+
+
+def test_init_tasks_plays_generation_one_against_the_named_genomes(tmp_path, named_space):
+    store = run(tmp_path, n_gen=1, n_task=1, init_tasks="even",
+                components={"search_space": "blotto-named"})
+    assert store.tasks(0) == [0]
+    assert store.solution(0)["genome"] == [0.2] * 5
+    # the one Red archive faced the even allocation: every elite's duel was against task 0
+    assert {task for task, *_ in store.elites(1)} == {0}
+    assert len(store.generation_rows()) == 2
+
+
+def test_init_tasks_must_name_a_valid_list(tmp_path, named_space):
+    from game.config import ConfigError, build
+
+    for name, message in (("nope", "unknown init_tasks 'nope'; choose from: random, broken, even"),
+                          ("broken", "init_tasks 'broken' holds an invalid genome")):
+        config = resolve("blotto", overrides={"init_tasks": name,
+                                              "components": {"search_space": "blotto-named"}})
+        with pytest.raises(ConfigError, match=message):
+            build(config)

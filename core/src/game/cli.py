@@ -49,7 +49,8 @@ def cli() -> None:
               help="TOML file of settings (same keys as --set).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
               help="Override a setting, repeatable: n_gen, n_task, n_cell, budget, n_init, "
-                   "bootstrap, fitness, archive, seed, ..., domain.X, descriptor.X.")
+                   "bootstrap, fitness, archive, seed, init_tasks, ..., domain.X, "
+                   "descriptor.X.")
 @click.option("--seed", type=int, help="The run's seed.")
 @click.option("--out", type=click.Path(file_okay=False),
               help="Run directory (default runs/PLUGIN-TIMESTAMP).")

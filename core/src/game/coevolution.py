@@ -1,6 +1,7 @@
 """The GAME generation loop (Algorithm 1 of the paper), task selection, and tournaments.
 
-1. Generation 0: ``n_task`` random Blue solutions are the first tasks (step a).
+1. Generation 0: ``n_task`` random Blue solutions are the first tasks (step a), or the list of
+   genomes the search space names for the ``init_tasks`` setting (a fixed opponent).
 2. Generations 1..n_gen alternate sides, Red first (step b). Each runs MTMB-ME
    (:mod:`game.search`) against the previous generation's tasks (steps c to g).
 3. Task selection (step h): the elites of all archives are aggregated, their behaviours
@@ -274,10 +275,13 @@ class Game:
         if 0 not in rows:
             rng = np.random.default_rng(ctx.seed_sequence(0, INIT))
             space = ctx.comps.search_space
-            genomes = [space.sample(rng, BLUE) for _ in range(cfg.n_task)]
-            ids = list(range(cfg.n_task))
+            if cfg.init_tasks == "random":
+                genomes = [space.sample(rng, BLUE) for _ in range(cfg.n_task)]
+            else:  # checked by config.build
+                genomes = list(space.named_genomes(BLUE)[cfg.init_tasks])
+            ids = list(range(len(genomes)))
             ctx.genomes.update(zip(ids, genomes, strict=True))
-            ctx.next_id = cfg.n_task
+            ctx.next_id = len(genomes)
             store.initial_tasks(
                 BLUE, [ctx.solution_row(i, BLUE, 0, g, ()) for i, g in zip(ids, genomes,
                                                                             strict=True)],

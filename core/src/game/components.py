@@ -67,6 +67,15 @@ class SearchSpace:
         """The phenotype the evaluator plays; the genome itself for direct encodings."""
         return genome
 
+    def named_genomes(self, side: Side) -> Mapping[str, Sequence[Any]]:
+        """Named lists of valid genomes of ``side`` (e.g. ``{"starting": [deck]}``).
+
+        The core config key ``init_tasks`` picks one of them as generation 0's Blue tasks
+        instead of ``n_task`` random genomes (the one-sided ME baseline plays against a fixed
+        opponent). None by default.
+        """
+        return {}
+
 
 class Variation:
     """A variation operator: makes a child genome from parent genomes.

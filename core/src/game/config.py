@@ -21,6 +21,7 @@ from typing import Any
 import attrs
 
 from .components import check_compatible, frame_timesteps
+from .model import BLUE
 from .plugins import PluginError, registry
 
 CORE_DEFAULTS: dict[str, Any] = {
@@ -37,6 +38,9 @@ CORE_DEFAULTS: dict[str, Any] = {
     "batch_size": 64,  # candidates made from the same archive state and evaluated together
     "checkpoint_every": 1000,  # evaluations between checkpoints inside a generation
     "store_all": False,  # also store candidates that entered no archive
+    # generation 0's Blue tasks: "random" (n_task sampled genomes) or the name of a list of
+    # genomes the search space provides (SearchSpace.named_genomes), e.g. a starting deck
+    "init_tasks": "random",
 }
 FITNESS_MODES = ("so", "mo", "diversity")
 COMPONENT_KEYS = ("search_space", "variation", "evaluator", "renderer", "descriptor")
@@ -325,6 +329,18 @@ def build(config: RunConfig) -> Components:
         made["descriptor"].bind(made["evaluator"], made["renderer"])
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
+    init = config.core["init_tasks"]
+    if init != "random":
+        named = made["search_space"].named_genomes(BLUE)
+        if init not in named:
+            choices = ", ".join(["random", *sorted(named)])
+            raise ConfigError(f"unknown init_tasks {init!r}; choose from: {choices}")
+        if not named[init]:
+            raise ConfigError(f"init_tasks {init!r} names an empty list of genomes")
+        for genome in named[init]:
+            reason = made["search_space"].validate(genome, BLUE)
+            if reason is not None:
+                raise ConfigError(f"init_tasks {init!r} holds an invalid genome: {reason}")
     archive = reg.get("archives", config.core["archive"]).factory
     timesteps = tuple(frame_timesteps(made["evaluator"].n_steps, made["descriptor"].n_frames))
     return Components(archive_factory=archive, timesteps=timesteps, **made)
