@@ -19,7 +19,6 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-
 from game.analysis.elo import elo_ratings  # noqa: E402
 from game.analysis.measures import (  # noqa: E402
     PCA_SAMPLE,
@@ -70,7 +69,7 @@ def main() -> None:
     t0 = time.perf_counter()
     proj.fit_scale(points)
     xy = proj.scale(points).reshape(n, n, 2)
-    for side, mine, pts in (("red", scores, xy), ("blue", 1 - scores.T, xy.transpose(1, 0, 2))):
+    for mine, pts in ((scores, xy), (1 - scores.T, xy.transpose(1, 0, 2))):
         for rows in gens.values():
             coverage_qd(grid_cells(pts[rows].reshape(-1, 2), 100), mine[rows].reshape(-1),
                         10000)

@@ -150,7 +150,7 @@ class ReferenceGrowing:
         d = min(to_b)
         c = to_b.index(d)  # lowest index on ties
         if d > dmin:
-            j, k = min((i, l) for i in range(n) for l in range(i + 1, n) if pair[i, l] == dmin)
+            j, k = min((i, m) for i in range(n) for m in range(i + 1, n) if pair[i, m] == dmin)
             others = [i for i in range(n) if i not in (j, k)]
             dj = min((pair[j, i] for i in others), default=math.inf)
             dk = min((pair[k, i] for i in others), default=math.inf)
@@ -182,7 +182,8 @@ def check_against_reference(cfg, rows):
     ref_status = [
         refs[t].insert(s, f, z, b)
         for t, s, f, z, b in zip(
-            rows["task"], rows["sid"], rows["fitness"], rows["size"], rows["behaviour"]
+            rows["task"], rows["sid"], rows["fitness"], rows["size"], rows["behaviour"],
+            strict=True,
         )
     ]
     assert status.tolist() == ref_status

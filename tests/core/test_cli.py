@@ -46,11 +46,13 @@ def test_same_seed_same_summary_different_seed_different_tasks(tmp_path):
 @pytest.mark.parametrize("args, message", [
     (["--plugin", "nope"], "unknown plugin 'nope'; choose from: blotto"),
     (["--plugin", "blotto", "--descriptor", "clap"], "unknown descriptor 'clap'; choose from:"),
-    (["--plugin", "blotto", "--preset", "fast"], "unknown preset 'fast'; choose from: diversity-only"),
+    (["--plugin", "blotto", "--preset", "fast"],
+     "unknown preset 'fast'; choose from: diversity-only"),
     (["--plugin", "blotto", "--set", "n_cells=3"], "unknown config key 'n_cells'; choose from:"),
     (["--plugin", "blotto", "--set", "budget=-5"], "config key 'budget' must not be negative"),
     (["--plugin", "blotto", "--set", "n_task=many"], "config key 'n_task' must be of type int"),
-    (["--plugin", "blotto", "--set", "fitness=best"], "unknown fitness 'best'; choose from: so, mo"),
+    (["--plugin", "blotto", "--set", "fitness=best"],
+     "unknown fitness 'best'; choose from: so, mo"),
     (["--plugin", "blotto", "--set", "archive=grid"], "unknown archive 'grid'; choose from:"),
     (["--plugin", "blotto", "--set", "domain.colour=1"], "unknown config key 'domain.colour'; "
                                                          "choose from: domain.fields"),
@@ -60,7 +62,8 @@ def test_same_seed_same_summary_different_seed_different_tasks(tmp_path):
     (["--plugin", "blotto", "--descriptor", "pixels", "--set", "descriptor.resolution=999"],
      "exceeds the frame size 64x64"),
     (["--plugin", "blotto", "--set", "domain.fields=1"], "domain.fields must be at least 2"),
-    (["--plugin", "blotto", "--executor", "ray"], "unknown executor 'ray'; choose from: dask, process, serial"),
+    (["--plugin", "blotto", "--executor", "ray"],
+     "unknown executor 'ray'; choose from: dask, process, serial"),
     (["--plugin", "blotto", "--config", "missing.toml"], "cannot read config file missing.toml"),
     (["--set", "n_gen=2"], "no plugin given; choose from: blotto"),
 ])

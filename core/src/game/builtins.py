@@ -14,7 +14,8 @@ def register_archives(register):
     from .archives import CVTArchive, GrowingArchive, SingleArchive
 
     register("growing", GrowingArchive, help="unstructured archive grown as in the paper (Alg. 3)")
-    register("cvt", CVTArchive, help="fixed centroids: k-means over a generation's first behaviours")
+    register("cvt", CVTArchive,
+             help="fixed centroids: k-means over a generation's first behaviours")
     register("single", SingleArchive, help="one elite per task (quality-only, MT-ME)")
 
 

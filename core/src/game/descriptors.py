@@ -39,7 +39,8 @@ class FeaturesDescriptor(Descriptor):
     def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
         """``(batch, dim)`` float32: the features of each outcome, concatenated."""
         rows = [
-            np.concatenate([np.ravel(np.asarray(o.features[n], dtype=np.float32)) for n in self._names])
+            np.concatenate([np.ravel(np.asarray(o.features[n], dtype=np.float32))
+                            for n in self._names])
             for o in outcomes
         ]
         return np.stack(rows).astype(np.float32) if rows else np.zeros((0, self.dim), np.float32)

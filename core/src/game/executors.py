@@ -8,8 +8,9 @@ submitted, and gathered in submission order, so results never depend on timing o
 number of workers.
 
 Contract for executor plugins (``register_executors``): ``factory(job=job, workers=n,
-**options)`` (options such as ``scheduler`` come from the command line) returns an object with ``map(matchups) -> list[Outcome]`` and ``close()``; it is used as a
-context manager if it has ``__enter__``.
+**options)`` (options such as ``scheduler`` come from the command line) returns an object
+with ``map(matchups) -> list[Outcome]`` and ``close()``; it is used as a context manager if it
+has ``__enter__``.
 """
 
 from __future__ import annotations

@@ -30,7 +30,10 @@ def register_evaluators(register):
 
 @hookspec
 def register_renderers(register):
-    """Register renderers of duels to RGB frames: ``register(name, factory, options={}, help="")``."""
+    """Register renderers of duels to RGB frames.
+
+    ``register(name, factory, options={}, help="")``.
+    """
 
 
 @hookspec
@@ -55,4 +58,7 @@ def register_commands(cli):
 
 @hookspec
 def register_domains(register):
-    """Register domains: ``register(name, search_space=, variation=, evaluator=, renderer=, descriptors=, ...)``."""
+    """Register domains.
+
+    ``register(name, search_space=, variation=, evaluator=, renderer=, descriptors=, ...)``.
+    """

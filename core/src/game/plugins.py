@@ -20,8 +20,9 @@ The ``register`` callable each hook receives:
   score=None)``, naming
   registered components; each component receives, as keyword arguments, the ``domain.*``
   options it declared itself; the domain's ``options`` override those defaults for this
-  domain (every key must be declared by one of its components); ``config`` the core settings it recommends (e.g. a smaller budget), ``presets`` named
-  configurations such as the paper's settings.
+  domain (every key must be declared by one of its components); ``config`` the core settings
+  it recommends (e.g. a smaller budget), ``presets`` named configurations such as the
+  paper's settings.
 """
 
 from __future__ import annotations
@@ -262,7 +263,9 @@ def _component(
     help: str = "",
 ) -> Component:
     if not callable(factory):
-        raise PluginError(f"plugin {plugin!r} registered {SINGULAR[kind]} {name!r} without a factory")
+        raise PluginError(
+            f"plugin {plugin!r} registered {SINGULAR[kind]} {name!r} without a factory"
+        )
     return Component(kind, name, plugin, factory, dict(options or {}), help)
 
 

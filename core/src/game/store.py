@@ -6,9 +6,9 @@ always stored, since parents are drawn from archives), per-generation summaries
 (``generations``), tasks (``tasks``), final elites (``elites``), tournament duels
 (``tournament``), log lines (``events``), and the checkpoint of the generation in progress
 (``checkpoints``: random state and counters; ``inserts``: the archive inserts accepted so
-far, replayed on resume, see :mod:`game.search`). Behaviours are float32 blobs (``numpy.frombuffer(blob, numpy.float32)``);
-genomes, parents, features and timings are JSON text. Frames are never stored: duels are
-deterministic, so they are re-rendered.
+far, replayed on resume, see :mod:`game.search`). Behaviours are float32 blobs
+(``numpy.frombuffer(blob, numpy.float32)``); genomes, parents, features and timings are JSON
+text. Frames are never stored: duels are deterministic, so they are re-rendered.
 
 Crash safety: every write is one SQLite transaction, and the search writes its solutions only
 in the same transaction as the checkpoint that accounts for them, so a process killed at any
@@ -220,7 +220,8 @@ class RunStore:
     def solution(self, sid: int) -> dict[str, Any] | None:
         """One solution row as a dict (genome and parents decoded), or None."""
         row = self.conn.execute(
-            "SELECT id, side, generation, genome, parents, size, digest FROM solutions WHERE id = ?",
+            "SELECT id, side, generation, genome, parents, size, digest FROM solutions"
+            " WHERE id = ?",
             (sid,),
         ).fetchone()
         if row is None:
