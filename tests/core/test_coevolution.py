@@ -326,3 +326,26 @@ def test_init_tasks_must_name_a_valid_list(tmp_path, named_space):
                                               "components": {"search_space": "blotto-named"}})
         with pytest.raises(ConfigError, match=message):
             build(config)
+
+
+def test_a_per_side_descriptor_gives_each_side_its_own_part(tmp_path):
+    # blotto's `allocations` feature is Red's allocation then Blue's: per side, an archive's
+    # behaviour is the allocation of the side it holds, bootstrap included
+    store = run(tmp_path, n_gen=3, components={"descriptor": "features"},
+                descriptor={"names": "allocations", "per_side": True})
+    for generation in (1, 2, 3):
+        elites = store.elites(generation)
+        assert elites
+        genomes = store.genomes([sid for _, _, sid, *_ in elites])
+        for _, _, sid, _, _, behaviour in elites:
+            assert behaviour.shape == (5,)
+            np.testing.assert_allclose(behaviour, genomes[sid], atol=1e-6)
+    # the tournament keeps each duel's whole behaviour, both halves
+    duel = next(d for d in store.duels(1) if d["valid"])
+    assert duel["behaviour"].shape == (10,)
+    from game.config import ConfigError, build
+
+    with pytest.raises(ConfigError, match="margins has an odd length"):
+        build(resolve("blotto", overrides={"components": {"descriptor": "features"},
+                                           "descriptor": {"names": "margins",
+                                                          "per_side": True}}))

@@ -38,7 +38,8 @@ def test_component_options_follow_the_chosen_component():
     config = resolve("blotto", overrides={"components": {"descriptor": "pixels"}})
     assert config.descriptor == {"frames": 5, "resolution": 16, "grayscale": False,
                                  "metric": "cosine"}
-    assert resolve("blotto").descriptor == {"names": "", "metric": "euclidean"}
+    assert resolve("blotto").descriptor == {"names": "", "metric": "euclidean",
+                                              "per_side": False}
 
 
 def test_config_round_trips_through_to_dict():
@@ -52,3 +53,23 @@ def test_zero_and_negative_limits():
     for key in ("n_gen", "n_task", "n_cell", "batch_size", "checkpoint_every"):
         with pytest.raises(ConfigError, match=f"'{key}' must be at least 1"):
             resolve("blotto", sets={key: 0})
+
+
+def test_a_domain_preset_refines_the_core_preset_of_the_same_name():
+    from game import hookimpl, plugins
+
+    class P:
+        @hookimpl
+        def register_domains(register):
+            register("blotto-me", search_space="blotto", variation="blotto", evaluator="blotto",
+                     renderer="blotto", descriptors=["features"],
+                     presets={"me": {"n_cell": 7, "budget": 99}})
+
+    plugins.register_plugin(P, "me-plugin")
+    try:
+        config = resolve("blotto-me", ["me"])
+        # the core's me (one generation, one task), then the domain's own settings
+        assert (config.n_gen, config.n_task, config.n_cell, config.budget) == (1, 1, 7, 99)
+        assert resolve("blotto", ["me"]).n_cell == resolve("blotto").n_cell
+    finally:
+        plugins.unregister_plugin("me-plugin")

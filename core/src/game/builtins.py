@@ -44,8 +44,9 @@ def register_descriptors(register):
     register(
         "features",
         FeaturesDescriptor,
-        options={"names": "", "metric": "euclidean"},
-        help="concatenation of the evaluator's named features (comma-separated; '' for all)",
+        options={"names": "", "metric": "euclidean", "per_side": False},
+        help="concatenation of the evaluator's named features (comma-separated; '' for all); "
+             "per_side: each feature is Red's half then Blue's, a side's archives hold its own",
     )
     register(
         "pixels",

@@ -139,12 +139,17 @@ class Descriptor:
         metric: "cosine" or "euclidean".
         needs: names of evaluator features it reads.
         n_frames: number of frames per duel it reads (0: none).
+        per_side: False (default): the behaviour describes the duel, and both sides' archives
+            hold all of it. True: the behaviour is Red's part then Blue's part, ``dim // 2``
+            each (e.g. each deck's mana curve), and a side's archives hold only its own part
+            (:func:`side_behaviours`); run stores keep the whole behaviour of tournament duels.
     """
 
     dim: int = 0
     metric: str = "euclidean"
     needs: frozenset[str] = frozenset()
     n_frames: int = 0
+    per_side: bool = False
 
     def bind(self, evaluator: Evaluator, renderer: Renderer | None) -> None:
         """Called once before use with the run's evaluator and renderer (to size ``dim``)."""
@@ -152,6 +157,19 @@ class Descriptor:
     def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
         """``(batch, dim)`` float32 behaviours; ``frames`` is ``(batch, n_frames, H, W, 3)``."""
         raise NotImplementedError
+
+
+def archive_dim(descriptor: Descriptor) -> int:
+    """The behaviour dimension a side's archives hold (half of ``dim`` when ``per_side``)."""
+    return descriptor.dim // 2 if descriptor.per_side else descriptor.dim
+
+
+def side_behaviours(descriptor: Descriptor, behaviours: np.ndarray, side: Side) -> np.ndarray:
+    """The part of duel behaviours ``(n, dim)`` that ``side``'s archives hold."""
+    if not descriptor.per_side:
+        return behaviours
+    half = descriptor.dim // 2
+    return behaviours[:, :half] if side == "red" else behaviours[:, half:]
 
 
 def frame_timesteps(n_steps: int, n_frames: int) -> list[int]:

@@ -203,11 +203,13 @@ def resolve(
     merged: dict[str, Any] = dict(CORE_DEFAULTS)
     _merge(merged, domain.config)
     for name in presets:
+        # a domain may refine a core preset of the same name (its own ``me`` baseline):
+        # the core's settings first, then the domain's
         if name in PRESETS:
             _merge(merged, PRESETS[name])
-        elif name in domain.presets:
+        if name in domain.presets:
             _merge(merged, domain.presets[name])
-        else:
+        if name not in PRESETS and name not in domain.presets:
             choices = ", ".join(sorted({*PRESETS, *domain.presets}))
             raise ConfigError(f"unknown preset {name!r}; choose from: {choices}")
     for layer in (file, sets or {}, overrides or {}):
@@ -329,6 +331,12 @@ def build(config: RunConfig) -> Components:
         made["descriptor"].bind(made["evaluator"], made["renderer"])
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
+    descriptor = made["descriptor"]
+    if descriptor.per_side and (descriptor.dim < 2 or descriptor.dim % 2):
+        raise ConfigError(
+            f"descriptor {config.components['descriptor']!r} describes each side (per_side), "
+            f"but its dimension {descriptor.dim} is not even"
+        )
     init = config.core["init_tasks"]
     if init != "random":
         named = made["search_space"].named_genomes(BLUE)

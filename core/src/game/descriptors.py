@@ -22,27 +22,39 @@ def _check_metric(metric: str) -> str:
 
 
 class FeaturesDescriptor(Descriptor):
-    """The concatenation of named evaluator features (all declared ones when ``names`` is '')."""
+    """The concatenation of named evaluator features (all declared ones when ``names`` is '').
 
-    def __init__(self, names: str = "", metric: str = "euclidean"):
+    With ``per_side``, every named feature is Red's half then Blue's half (e.g. both
+    allocations); the behaviour is then all Red halves, then all Blue halves, and each side's
+    archives hold its own (see :attr:`Descriptor.per_side`).
+    """
+
+    def __init__(self, names: str = "", metric: str = "euclidean", per_side: bool = False):
         self.metric = _check_metric(metric)
         self._names = [n.strip() for n in names.split(",") if n.strip()]
         self.needs = frozenset(self._names)
+        self.per_side = per_side
 
     def bind(self, evaluator: Evaluator, renderer: Renderer | None) -> None:
         """Take all declared features when none were named, and size ``dim``."""
         if not self._names:
             self._names = sorted(evaluator.features)
             self.needs = frozenset(self._names)
+        if self.per_side:
+            odd = [n for n in self._names if int(evaluator.features.get(n, 0)) % 2]
+            if odd:
+                raise ValueError(f"descriptor.per_side splits every feature into Red's and "
+                                 f"Blue's halves, but {', '.join(odd)} has an odd length")
         self.dim = sum(int(evaluator.features.get(n, 0)) for n in self._names)
 
     def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
         """``(batch, dim)`` float32: the features of each outcome, concatenated."""
-        rows = [
-            np.concatenate([np.ravel(np.asarray(o.features[n], dtype=np.float32))
-                            for n in self._names])
-            for o in outcomes
-        ]
+        rows = []
+        for o in outcomes:
+            parts = [np.ravel(np.asarray(o.features[n], dtype=np.float32)) for n in self._names]
+            if self.per_side:
+                parts = ([p[: len(p) // 2] for p in parts] + [p[len(p) // 2:] for p in parts])
+            rows.append(np.concatenate(parts))
         return np.stack(rows).astype(np.float32) if rows else np.zeros((0, self.dim), np.float32)
 
 

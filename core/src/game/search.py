@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .components import archive_dim, side_behaviours
 from .model import Side
 from .store import blob
 
@@ -62,7 +63,7 @@ class GenerationSearch:
         self.archive = comps.archive_factory(
             n_task=len(task_ids),
             n_cell=cfg.n_cell,
-            dim=comps.descriptor.dim,
+            dim=archive_dim(comps.descriptor),
             metric=comps.descriptor.metric,
             fitness=cfg.fitness,
             seed=int(ctx.seed_sequence(generation, ARCHIVE).generate_state(1)[0]),
@@ -162,7 +163,8 @@ class GenerationSearch:
             np.array([d[mine] for d in rows], dtype=np.int64),
             np.array([d[fit_key] for d in rows], dtype=np.float64),
             np.array([space.size(ctx.genomes[d[mine]]) for d in rows], dtype=np.float64),
-            np.stack([d["behaviour"] for d in rows]),
+            side_behaviours(ctx.comps.descriptor, np.stack([d["behaviour"] for d in rows]),
+                            self.side),
         )
         status = self.archive.add(*args)
         self._log_inserts(status, *args)
@@ -211,7 +213,8 @@ class GenerationSearch:
             status = np.zeros(b, dtype=np.int8)
             if valid.any():
                 fitness = np.array([o.fitness(self.side) for o in outcomes], dtype=np.float64)
-                args = (task_idx[valid], sids[valid], fitness[valid], sizes[valid], behaviours)
+                args = (task_idx[valid], sids[valid], fitness[valid], sizes[valid],
+                        side_behaviours(ctx.comps.descriptor, behaviours, self.side))
                 status[valid] = self.archive.add(*args)
                 self._log_inserts(status[valid], *args)
             for j in np.flatnonzero(status > 0) if not cfg.store_all else range(b):
