@@ -1,0 +1,134 @@
+"""Hearthbreaker engine speed, one evaluation, process scaling, and worker start time.
+
+Plays duels of random valid decks (two Trade agents, the paper's match-up Warrior against
+Warlock unless told otherwise) and prints:
+
+1. the median milliseconds per duel (CPU time of this thread, so a busy machine inflates it
+   less, and wall time); target <= 3 ms (Hearthbreaker took ~290 ms here);
+2. one evaluation (50 duels of one matchup, as a run evaluates a candidate), the median wall
+   time of several; target <= 0.15 s;
+3. the ``process`` executor on 1 and on 2 workers, the same batch of matchups, measured side
+   by side in this run, wall time after the pools have started; target >= 1.7x;
+4. worker start: a fresh interpreter importing the plugin and constructing the evaluator
+   (what a spawned worker does), wall time, median of a few.
+
+    python benchmarks/hearthbreaker.py [--duels N] [--batch N] [--repeats R] [--seed S]
+                                       [--red CLASS] [--blue CLASS]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(var, "1")
+
+import numpy as np  # noqa: E402
+from game.executors import EvaluationJob, ProcessExecutor  # noqa: E402
+from game.model import Matchup  # noqa: E402
+from game_hearthbreaker import Duels  # noqa: E402
+from game_hearthbreaker.decks import random_deck  # noqa: E402
+from game_hearthbreaker.duel import play_duel  # noqa: E402
+
+
+def duel_times(n: int, seed: int, red: str, blue: str) -> tuple[list[float], list[float]]:
+    """CPU and wall milliseconds of ``n`` single duels of fresh random decks."""
+    rng = np.random.default_rng(seed)
+    cpu, wall = [], []
+    for i in range(n):
+        r, b = random_deck(rng, red), random_deck(rng, blue)
+        w, c = time.perf_counter(), time.thread_time()
+        play_duel(r, b, seed * 1_000_003 + i, i % 2 == 0)
+        cpu.append((time.thread_time() - c) * 1e3)
+        wall.append((time.perf_counter() - w) * 1e3)
+    return cpu, wall
+
+
+def evaluation_times(repeats: int, seed: int, red: str, blue: str) -> list[float]:
+    """Wall seconds of ``repeats`` evaluations (50 duels each) of random matchups."""
+    rng = np.random.default_rng(seed + 1)
+    duels = Duels()
+    out = []
+    for _ in range(repeats):
+        m = Matchup(random_deck(rng, red), random_deck(rng, blue), seed)
+        t = time.perf_counter()
+        (o,) = duels.evaluate([m])
+        out.append(time.perf_counter() - t)
+        assert o.valid, o.reason
+    return out
+
+
+def scaling(batch: int, repeats: int, seed: int, red: str, blue: str) -> dict[int, float]:
+    """Best wall time of ``repeats`` maps of one batch of matchups on 1 and on 2 workers."""
+    rng = np.random.default_rng(seed + 2)
+    matchups = [Matchup(random_deck(rng, red), random_deck(rng, blue), seed)
+                for _ in range(batch)]
+    seconds = {1: float("inf"), 2: float("inf")}
+    pools = {w: ProcessExecutor(EvaluationJob(Duels()), workers=w) for w in seconds}
+    try:
+        for pool in pools.values():  # start the workers and warm them
+            pool.map(matchups[:4])
+        for _ in range(repeats):
+            for w, pool in pools.items():  # alternate: both see the same machine load
+                t = time.perf_counter()
+                pool.map(matchups)
+                seconds[w] = min(seconds[w], time.perf_counter() - t)
+    finally:
+        for pool in pools.values():
+            pool.close()
+    return seconds
+
+
+WORKER = ("import time; t = time.perf_counter(); import game_hearthbreaker as h; "
+          "h.Duels(); print(time.perf_counter() - t)")
+
+
+def worker_start(repeats: int) -> tuple[list[float], list[float]]:
+    """Seconds a fresh interpreter takes to start, import the plugin and build the evaluator
+    (whole process), and the import + construction alone (inside it)."""
+    whole, inside = [], []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        out = subprocess.run([sys.executable, "-c", WORKER], capture_output=True, text=True,
+                             check=True)
+        whole.append(time.perf_counter() - t)
+        inside.append(float(out.stdout))
+    return whole, inside
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duels", type=int, default=1000, help="single duels to time")
+    parser.add_argument("--batch", type=int, default=64, help="matchups in the scaling batch")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--red", default="warrior")
+    parser.add_argument("--blue", default="warlock")
+    a = parser.parse_args()
+
+    play_duel(random_deck(np.random.default_rng(9), a.red),
+              random_deck(np.random.default_rng(8), a.blue), 0, True)  # warm the caches
+    cpu, wall = duel_times(a.duels, a.seed, a.red, a.blue)
+    print(f"duel, Trade vs Trade, random valid decks ({a.red} vs {a.blue}, {a.duels} duels): "
+          f"median {statistics.median(cpu):.2f} ms CPU, {statistics.median(wall):.2f} ms wall "
+          f"(mean {statistics.mean(wall):.2f}, p95 {np.percentile(wall, 95):.2f}); "
+          "target <= 3 ms")
+    ev = evaluation_times(max(a.repeats, 5), a.seed, a.red, a.blue)
+    print(f"one evaluation (50 duels): median {statistics.median(ev):.3f} s wall "
+          f"(min {min(ev):.3f}, max {max(ev):.3f}); target <= 0.15 s")
+    s = scaling(a.batch, a.repeats, a.seed, a.red, a.blue)
+    print(f"process executor, {a.batch} evaluations: 1 worker {s[1]:.2f} s, 2 workers "
+          f"{s[2]:.2f} s, scaling {s[1] / s[2]:.2f}x on {os.cpu_count()} cores; target >= 1.7x")
+    whole, inside = worker_start(a.repeats)
+    print(f"worker start (fresh interpreter, import game_hearthbreaker, Duels()): median "
+          f"{statistics.median(whole):.2f} s in all, of which import + evaluator "
+          f"{statistics.median(inside) * 1e3:.0f} ms")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,153 @@
+"""``game hearthbreaker ...``: the card-support table, elites against the starting deck, and
+deck codes in and out."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import click
+
+
+def _fail(message: str) -> None:
+    click.echo(f"Error: {message}", err=True)
+    raise SystemExit(2)
+
+
+@click.group()
+def hearthbreaker() -> None:
+    """The hearthbreaker domain's own commands."""
+
+
+@hearthbreaker.command()
+@click.option("--markdown", is_flag=True, help="The full table as Markdown (CARDS.md).")
+def cards(markdown) -> None:
+    """Which cards the engine supports (summary, or --markdown for the full table)."""
+    from .cards import CLASSES, pool, support_table
+
+    if markdown:
+        click.echo(support_table(), nl=False)
+        return
+    p = pool()
+    click.echo(f"{len(p.supported)} of {len(p.cards)} cards supported ({p.source})")
+    for cls in ("neutral", *CLASSES):
+        n = [c for c in p.cards if c.cls == cls]
+        click.echo(f"  {cls:8} {sum(c.supported for c in n):3} of {len(n)}")
+
+
+def _open(directory: str):
+    from game.analysis.replay import Replayer
+    from game.config import ConfigError
+    from game.store import RunStore, StoreError
+
+    try:
+        store = RunStore.open(directory)
+        return store, Replayer.from_store(store)
+    except (StoreError, ConfigError) as exc:
+        _fail(str(exc))
+
+
+@hearthbreaker.command("vs-starting")
+@click.argument("directory", type=click.Path(file_okay=False))
+@click.option("--generation", type=int, help="Whose elites (default: the last generation).")
+@click.option("--top", type=int, default=50, show_default=True,
+              help="Also report the mean of the best TOP elites.")
+@click.option("--json", "as_json", is_flag=True, help="Print every elite's score as JSON.")
+def vs_starting(directory, generation, top, as_json) -> None:
+    """Score a run's elites against the opponent class's starting deck (the paper's Fig.)."""
+    from game.model import BLUE, RED, Matchup
+
+    from .decks import starting_deck
+
+    store, rep = _open(directory)
+    try:
+        if rep.config.plugin != "hearthbreaker":
+            _fail(f"{directory} is a {rep.config.plugin} run, not a hearthbreaker run")
+        rows = {r["generation"]: r for r in store.generation_rows()}
+        with_elites = [g for g in sorted(rows) if store.elites(g)]
+        if not with_elites:
+            _fail(f"the run at {directory} has no elites yet")
+        gen = with_elites[-1] if generation is None else generation
+        if gen not in with_elites:
+            _fail(f"generation {gen} has no elites; choose from {with_elites}")
+        side = rows[gen]["side"]
+        elites = store.elites(gen)
+        ids = sorted({e[2] for e in elites})
+        space, evaluator = rep.search_space, rep.evaluator
+        opponent = BLUE if side == RED else RED
+        start = starting_deck(space.classes[opponent])
+        genomes = {i: space.from_json(g) for i, g in store.genomes(ids).items()}
+        seed = rep.config.duel_seed
+        matchups = [Matchup(genomes[i], start, seed) if side == RED
+                    else Matchup(start, genomes[i], seed) for i in ids]
+        outcomes = evaluator.evaluate(matchups)
+    finally:
+        store.close()
+    scores = {i: o.fitness(side) for i, o in zip(ids, outcomes, strict=True) if o.valid}
+    best = sorted(scores.values(), reverse=True)
+    summary = {"generation": gen, "side": side, "class": space.classes[side],
+               "opponent": f"{space.classes[opponent]} starting deck", "elites": len(ids),
+               "invalid": len(ids) - len(scores),
+               "mean": sum(best) / len(best) if best else None,
+               "max": best[0] if best else None,
+               f"top{top}_mean": sum(best[:top]) / len(best[:top]) if best else None}
+    if as_json:
+        json.dump({**summary, "scores": {str(k): v for k, v in scores.items()}}, sys.stdout,
+                  indent=2)
+        click.echo()
+        return
+    click.echo(f"generation {gen}: {len(ids)} {side} ({space.classes[side]}) elites against "
+               f"the {space.classes[opponent]} starting deck, {evaluator.n_duels} duels each")
+    if best:
+        click.echo(f"  mean life difference {summary['mean']:+.2f}, best {best[0]:+.2f}, "
+                   f"mean of the best {min(top, len(best))}: {summary[f'top{top}_mean']:+.2f}")
+    if summary["invalid"]:
+        click.echo(f"  {summary['invalid']} invalid outcomes")
+
+
+@hearthbreaker.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@click.argument("solution_id", type=int)
+def deck(directory, solution_id) -> None:
+    """Print a stored deck's cards and its Hearthstone deck code."""
+    from .cards import pool
+    from .decks import to_code
+
+    store, rep = _open(directory)
+    try:
+        row = store.solution(solution_id)
+        if row is None:
+            _fail(f"no solution {solution_id} in the run at {directory}")
+        genome = rep.search_space.from_json(row["genome"])
+    finally:
+        store.close()
+    _print_deck(genome, pool())
+    click.echo(to_code(genome))
+
+
+def _print_deck(genome, p) -> None:
+    from collections import Counter
+
+    click.echo(f"### {genome.hero} deck")
+    for cid, n in sorted(Counter(genome.cards).items(),
+                         key=lambda kv: (p.by_id[kv[0]].cost, p.by_id[kv[0]].name)):
+        c = p.by_id[cid]
+        click.echo(f"# {n}x ({c.cost}) {c.name}")
+
+
+@hearthbreaker.command()
+@click.argument("code")
+@click.option("--json", "as_json", is_flag=True, help="Print the genome as JSON.")
+def decode(code, as_json) -> None:
+    """Read a Hearthstone deck code (from the game client) into a genome."""
+    from .cards import pool
+    from .decks import DeckCodeError, from_code
+
+    try:
+        genome = from_code(code)
+    except DeckCodeError as exc:
+        _fail(str(exc))
+    if as_json:
+        click.echo(json.dumps({"class": genome.hero, "cards": list(genome.cards)}))
+    else:
+        _print_deck(genome, pool())
