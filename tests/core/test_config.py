@@ -73,3 +73,31 @@ def test_a_domain_preset_refines_the_core_preset_of_the_same_name():
         assert resolve("blotto", ["me"]).n_cell == resolve("blotto").n_cell
     finally:
         plugins.unregister_plugin("me-plugin")
+
+
+def test_a_domain_prefixed_component_is_what_its_short_name_means_with_that_domain():
+    from game import hookimpl, plugins
+    from game.descriptors import FeaturesDescriptor
+
+    class P:
+        @hookimpl
+        def register_descriptors(register):
+            register("blotto-margins", FeaturesDescriptor, options={"names": "margins"})
+
+        @hookimpl
+        def register_domains(register):
+            register("other", search_space="blotto", variation="blotto", evaluator="blotto",
+                     descriptors=["features"])
+
+    plugins.register_plugin(P, "prefixed-plugin")
+    try:
+        short = resolve("blotto", overrides={"components": {"descriptor": "margins"}})
+        assert short.components["descriptor"] == "blotto-margins"
+        assert short.descriptor == {"names": "margins"}
+        assert resolve("blotto", overrides={"components": {"descriptor": "blotto-margins"}}
+                       ).components["descriptor"] == "blotto-margins"
+        # another domain does not see blotto's short name
+        with pytest.raises(ConfigError, match="unknown descriptor 'margins'"):
+            resolve("other", overrides={"components": {"descriptor": "margins"}})
+    finally:
+        plugins.unregister_plugin("prefixed-plugin")

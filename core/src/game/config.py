@@ -228,6 +228,12 @@ def resolve(
                 f"unknown config key 'components.{key}'; choose from: {', '.join(COMPONENT_KEYS)}"
             )
         components[key] = value
+    # a domain's own components may be registered as "DOMAIN-NAME" (two domains can each have
+    # a "handcrafted" descriptor): with --plugin DOMAIN, NAME means DOMAIN-NAME when that is
+    # registered. The stored config keeps the full name.
+    for key, name in components.items():
+        if isinstance(name, str) and f"{plugin}-{name}" in reg.components[KIND[key]]:
+            components[key] = f"{plugin}-{name}"
     for key, name in components.items():
         if name is None and key in ("renderer",):
             continue

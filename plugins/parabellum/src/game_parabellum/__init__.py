@@ -1,0 +1,103 @@
+"""GAME domain: Parabellum, the paper's multi-agent battle game with evolved behaviour trees.
+
+Two sides of 160 units (32 of each of five types) fight for 100 steps on an open 100 m map;
+every unit of a side runs the side's behaviour tree. Trees (:mod:`.trees`) are the genomes,
+varied by the paper's five operators (:mod:`.variation`); battles run in one compiled JAX
+function for any pair of trees (:mod:`.battle`, :mod:`.evaluator`); frames are drawn by a
+numpy rasteriser (:mod:`.render`); the domain brings the issue's ``positions`` and
+``handcrafted`` descriptors (:mod:`.descriptors`), registered as ``parabellum-positions`` and
+``parabellum-handcrafted`` (game-wrestling has descriptors of the bare names; with
+``--plugin parabellum``, ``--descriptor handcrafted`` means ``parabellum-handcrafted``). The
+paper's vision embedding (``--descriptor clip``) comes
+from the game-clip plugin.
+
+Score for the analysis (Elo, QD-score): Red's score of a duel is ``0.5 + (f_red - f_blue) / 2``
+in [0, 1]: 1 when Red destroyed all of Blue and lost nothing, 0.5 when both depleted the same
+share of the other, 0 for the converse of the first.
+"""
+
+from __future__ import annotations
+
+from game import hookimpl
+
+from .battle import ACTION_KINDS, UNITS
+from .descriptors import Handcrafted, Positions
+from .evaluator import Battle, BattleRecord
+from .render import MapRenderer
+from .trees import TreeError, parse, unparse
+from .variation import Mutation, Trees
+
+__version__ = "0.1.0"
+__all__ = ["ACTION_KINDS", "UNITS", "Battle", "BattleRecord", "Handcrafted", "MapRenderer",
+           "Mutation", "Positions", "TreeError", "Trees", "parse", "red_score", "unparse"]
+
+#: settings for a first try (``game run --plugin parabellum``): a couple of minutes on 2 cores
+CONFIG = {"n_gen": 2, "n_task": 8, "n_cell": 5, "budget": 256, "n_init": 64}
+PRESETS = {
+    # the paper's Parabellum settings (section "Case Study: Parabellum"), with its vision
+    # embedding descriptor from game-clip
+    "paper": {"n_gen": 20, "n_task": 100, "n_cell": 25, "budget": 100000, "n_init": 100,
+              "components": {"descriptor": "clip"}},
+    # a full run that shows coevolution at work in a few minutes on 2 cores
+    "quick": {"n_gen": 6, "n_task": 10, "n_cell": 10, "budget": 1536, "n_init": 64},
+}
+
+
+def red_score(fitness_red: float, fitness_blue: float) -> float:
+    """Red's score in [0, 1]: ``0.5 + (fitness_red - fitness_blue) / 2``."""
+    return 0.5 + (fitness_red - fitness_blue) / 2
+
+
+@hookimpl
+def register_search_spaces(register):
+    """Behaviour trees of at most 100 leaves."""
+    register("parabellum", Trees, options={"init_depth": 3},
+             help="behaviour trees (Sequence, Fallback, actions, conditions), <= 100 leaves")
+
+
+@hookimpl
+def register_variations(register):
+    """The paper's delete / add / change / replace / crossover operators."""
+    register("parabellum", Mutation,
+             help="delete 35 %, add 21 %, change 7 %, replace 7 %, crossover 30 %")
+
+
+@hookimpl
+def register_evaluators(register):
+    """The JAX battle."""
+    register("parabellum", Battle, options={"steps": 100, "units": 32, "probes": 4,
+                                            "batch": 16},
+             help="two sides of 5 x 32 units running behaviour trees for 100 steps (JAX)")
+
+
+@hookimpl
+def register_renderers(register):
+    """Top-down dots."""
+    register("parabellum", MapRenderer, options={"frame_size": 224, "dot": 2},
+             help="RGB frames: every living unit a dot in its side's shade of its type")
+
+
+@hookimpl
+def register_descriptors(register):
+    """All units' positions and a handcrafted summary."""
+    register("parabellum-positions", Positions,
+             help="all units' positions at steps 25, 50, 75, 100 (parabellum)")
+    register("parabellum-handcrafted", Handcrafted,
+             help="average remaining health and time until a side is wiped out (parabellum)")
+
+
+@hookimpl
+def register_domains(register):
+    """The Parabellum domain."""
+    register(
+        "parabellum",
+        search_space="parabellum",
+        variation="parabellum",
+        evaluator="parabellum",
+        renderer="parabellum",
+        descriptors=["parabellum-handcrafted", "parabellum-positions"],
+        config=CONFIG,
+        presets=PRESETS,
+        help="multi-agent battle with evolved behaviour trees (the paper's first case study)",
+        score=red_score,
+    )

@@ -1,0 +1,215 @@
+"""The Parabellum battle as a GAME evaluator: batching, fitness, features and the trajectory.
+
+Fitness of a side = the opponent's depleted health as a fraction of its starting health
+(``(start - end) / start`` over all its units, in [0, 1]; not zero-sum: both sides can score).
+
+Features every valid outcome carries (lengths for the defaults: 32 units per type, 4 probes):
+
+====================  ======  ===============================================================
+feature               length  meaning
+====================  ======  ===============================================================
+``actions_red``       7       how many times Red's living units performed each action over
+                              the battle (unit-steps), in the order of
+                              :data:`~game_parabellum.battle.ACTION_KINDS`: stand, attack,
+                              heal, move_toward, move_away, go_to, set_target (the core's
+                              action entropy reads these)
+``actions_blue``      7       the same for Blue
+``remaining_health``  2       Red's and Blue's remaining health as a fraction of the start
+``end_step``          1       the step at which one side had no living unit left, or
+                              ``steps`` when both still had some
+``unit_positions``    2560    every unit's position at the ``probes`` steps (25, 50, 75,
+                              100), ``(probes, 320 units, xy)`` flattened, Red's units first,
+                              divided by the map size (100 m) so in [0, 1]; a dead unit stays
+                              where it fell
+====================  ======  ===============================================================
+
+Batches: duels are played ``batch`` (16) at a time; a smaller batch is padded (with copies of
+its first duel) to the next size of :data:`PAD_SIZES` (1, 4, 16, ..., up to ``batch``), so a
+process compiles the battle at most once per size, whatever trees evolution makes. 16 is the
+fastest on a 2-core CPU (68 battles/s against 56 at 64 and 48 at 256: the batch's distance
+matrices stay in cache), and what a process-executor worker gets of the core's batch_size 64
+(4 chunks); raise it on a GPU. A duel's
+result does not depend on the other duels of its batch (each is its own vmapped lane, with
+its own seed).
+
+JAX threads: XLA's CPU client sizes its thread pool by the cores the process may use (its
+CPU affinity), not by ``OMP_NUM_THREADS`` nor ``--xla_cpu_multi_thread_eigen=false`` (measured
+with jax 0.10.2: CPU time stays twice the wall time with either). Two process-executor
+workers with a two-thread pool each on 2 cores play as many battles per second as one
+process (benchmarks/parabellum.py ``--processes 2``), so nothing is set here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import attrs
+import numpy as np
+from game.components import Evaluator, frame_timesteps
+from game.model import Matchup, Outcome
+
+from . import trees as T
+from .battle import (
+    ACTION_KINDS,
+    MAP,
+    MAX_UNITS_PER_TYPE,
+    battle_function,
+    compile_tree,
+    stack_programs,
+    start_positions,
+    unit_table,
+)
+from .variation import ENCODING
+
+TRAJECTORY = "parabellum-units"
+PAD_SIZES = (1, 4, 16, 64, 256, 1024, 4096)
+_CACHE = 4096
+
+
+@attrs.frozen(eq=False)
+class BattleRecord:
+    """What the renderer needs to draw a battle.
+
+    Attributes:
+        positions: ``(steps + 1, N, 2)`` float16, every unit's position in metres at steps
+            0..steps (Red's units first, by type).
+        health: ``(steps + 1, N)`` uint8, every unit's health (0: dead).
+        types: ``(N,)`` int8, each unit's type (index into ``UNIT_TYPES``).
+        sides: ``(N,)`` int8, 0 for Red, 1 for Blue.
+    """
+
+    positions: np.ndarray
+    health: np.ndarray
+    types: np.ndarray
+    sides: np.ndarray
+
+
+class Battle(Evaluator):
+    """Plays Parabellum battles in JAX (see :mod:`game_parabellum.battle` for the rules)."""
+
+    phenotype = ENCODING
+    trajectory = TRAJECTORY
+
+    def __init__(self, steps: int = 100, units: int = 32, probes: int = 4, batch: int = 16):
+        for name, value, least in (("steps", steps, 1), ("units", units, 1),
+                                   ("probes", probes, 1), ("batch", batch, 1)):
+            if value < least:
+                raise ValueError(f"domain.{name} must be at least {least}, got {value}")
+        if units > MAX_UNITS_PER_TYPE:
+            raise ValueError(f"domain.units must be at most {MAX_UNITS_PER_TYPE}, got {units}")
+        self.n_steps = steps
+        self.units = units
+        self.batch = batch
+        self.probe_steps = tuple(frame_timesteps(steps, probes))
+        self.n_units = 10 * units
+        self.features = {"actions_red": len(ACTION_KINDS), "actions_blue": len(ACTION_KINDS),
+                         "remaining_health": 2, "end_step": 1,
+                         "unit_positions": len(self.probe_steps) * self.n_units * 2}
+        self.pad_sizes = tuple(s for s in PAD_SIZES if s < batch) + (batch,)
+        table = unit_table(units)
+        self._max_health = table["health"]
+        self._sides = table["side"].astype(np.int8)
+        self._types = table["type"].astype(np.int8)
+        self._programs: dict[T.Tree, dict] = {}
+        self._starts: dict[int, np.ndarray] = {}
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["_programs"], state["_starts"] = {}, {}  # caches: workers build their own
+        return state
+
+    def _program(self, tree) -> dict:
+        prog = self._programs.get(tree)
+        if prog is None:
+            prog = compile_tree(tree)
+            if len(self._programs) >= _CACHE:
+                self._programs.clear()
+            self._programs[tree] = prog
+        return prog
+
+    def _start(self, seed: int) -> np.ndarray:
+        if seed not in self._starts:
+            self._starts[seed] = start_positions(seed, self.units)
+        return self._starts[seed]
+
+    def _check(self, genome):
+        """(tree, None) or (None, reason) for a red or blue phenotype (a tree or its text)."""
+        if isinstance(genome, str):
+            try:
+                return T.parse(genome), None
+            except T.TreeError as exc:
+                return None, str(exc)
+        try:
+            if genome in self._programs:  # compiled before: valid
+                return genome, None
+        except TypeError:  # unhashable: not a tree
+            return None, f"not a tree: {type(genome).__name__}"
+        reason = T.invalid_reason(genome)
+        return (None, reason) if reason else (genome, None)
+
+    def evaluate(self, matchups: Sequence[Matchup]) -> list[Outcome]:
+        """One outcome per matchup, in order; invalid (never raised) for a bad tree."""
+        outcomes: list[Outcome | None] = [None] * len(matchups)
+        todo = []
+        for i, m in enumerate(matchups):
+            (red, why_r), (blue, why_b) = self._check(m.red), self._check(m.blue)
+            if why_r or why_b:
+                outcomes[i] = Outcome.invalid(f"bad {'red' if why_r else 'blue'} tree: "
+                                              f"{why_r or why_b}")
+            else:
+                todo.append((i, red, blue, int(m.seed)))
+        for start in range(0, len(todo), self.batch):
+            chunk = todo[start:start + self.batch]
+            for (i, *_), outcome in zip(chunk, self._play(chunk), strict=True):
+                outcomes[i] = outcome
+        return outcomes  # type: ignore[return-value]
+
+    def play_raw(self, pairs, seeds, positions=None):
+        """Run the compiled battle on ``pairs`` of trees: ``(positions (B, steps, N, 2),
+        health (B, steps, N), actions (B, 2, 7), start (B, N, 2))`` as numpy arrays.
+
+        ``positions`` (``(B, N, 2)``) replaces the seeded start (tests place units by hand).
+        The batch is padded to a size of ``pad_sizes``; at most ``batch`` pairs.
+        """
+        b = len(pairs)
+        size = next(s for s in self.pad_sizes if s >= b)
+        progs = [(self._program(r), self._program(bl)) for r, bl in pairs]
+        start = (np.stack([self._start(s) for s in seeds]) if positions is None
+                 else np.asarray(positions, np.float32))
+        pad = size - b
+        progs += [progs[0]] * pad
+        start_p = np.concatenate([start, np.repeat(start[:1], pad, axis=0)])
+        seeds_p = np.array([*seeds, *[seeds[0]] * pad], dtype=np.uint32)
+        fn = battle_function(self.units, self.n_steps)
+        ps, hs, acts = fn(start_p, seeds_p, stack_programs(progs))
+        return (np.asarray(ps)[:b], np.asarray(hs)[:b], np.asarray(acts)[:b], start)
+
+    def _play(self, chunk) -> list[Outcome]:
+        pairs = [(r, b) for _, r, b, _ in chunk]
+        seeds = [s for *_, s in chunk]
+        ps, hs, acts, start = self.play_raw(pairs, seeds)
+        return [self._outcome(ps[k], hs[k], acts[k], start[k]) for k in range(len(chunk))]
+
+    def _outcome(self, ps, hs, acts, start) -> Outcome:
+        half = self.n_units // 2
+        max_h = self._max_health
+        start_red, start_blue = float(max_h[:half].sum()), float(max_h[half:].sum())
+        end_red, end_blue = float(hs[-1, :half].sum()), float(hs[-1, half:].sum())
+        alive = hs > 0
+        wiped = ~alive[:, :half].any(1) | ~alive[:, half:].any(1)
+        end_step = int(np.argmax(wiped)) + 1 if wiped.any() else self.n_steps
+        probes = np.array(self.probe_steps) - 1
+        positions = np.concatenate([start[None], ps]).astype(np.float16)
+        health = np.concatenate([max_h[None], hs]).round().astype(np.uint8)
+        return Outcome(
+            (start_blue - end_blue) / start_blue, (start_red - end_red) / start_red,
+            features={
+                "actions_red": acts[0].astype(np.float32),
+                "actions_blue": acts[1].astype(np.float32),
+                "remaining_health": np.array([end_red / start_red, end_blue / start_blue],
+                                             np.float32),
+                "end_step": np.array([end_step], np.float32),
+                "unit_positions": (ps[probes] / MAP).astype(np.float32).ravel(),
+            },
+            trajectory=BattleRecord(positions, health, self._types, self._sides),
+        )

@@ -1,0 +1,100 @@
+"""The variation operator: every operator keeps trees valid, children stay within 100 leaves."""
+
+import numpy as np
+import pytest
+from game_parabellum import trees as T
+from game_parabellum import variation as V
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+
+@st.composite
+def tree_pairs(draw):
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    return (T.random_tree(rng, draw(st.integers(0, 4))),
+            T.random_tree(rng, draw(st.integers(0, 4))), rng)
+
+
+@settings(max_examples=200)
+@given(tree_pairs(), st.sampled_from(sorted(V._FUNCTIONS)))
+def test_each_operator_keeps_trees_valid(pair, name):
+    a, b, rng = pair
+    child = V._FUNCTIONS[name](a, b, rng)
+    assert T.invalid_reason(child) is None
+    assert T.parse(T.unparse(child)) == child
+
+
+@settings(max_examples=100)
+@given(tree_pairs())
+def test_what_each_operator_does_to_the_size(pair):
+    a, b, rng = pair
+    n = T.n_nodes(a)
+    assert T.n_nodes(V.add(a, b, rng)) in (n + 1, n + 2, n + 3)  # a leaf, a composite, a wrap
+    assert T.n_nodes(V.change(a, b, rng)) == n
+    assert T.n_nodes(V.replace(a, b, rng)) == n
+    deleted = V.delete(a, b, rng)
+    assert T.n_nodes(deleted) < n or T.n_nodes(deleted) > n  # removes, or adds when it cannot
+    assert T.n_nodes(V.crossover(a, b, rng)) > n
+
+
+def test_change_alters_exactly_one_node():
+    rng = np.random.default_rng(0)
+    a = T.parse("F(S(C(in_sight enemy any), A(attack closest any)), A(move toward closest "
+                "enemy archer))")
+    for _ in range(50):
+        child = V.change(a, a, rng)
+        diff = [p for (p, x), (_, y) in zip(T.walk(a), T.walk(child), strict=True)
+                if (x[0], x[1] if x[0] in "AC" else None) != (y[0], y[1] if y[0] in "AC"
+                                                              else None)]
+        assert len(diff) == 1
+
+
+def test_operators_are_drawn_with_the_papers_probabilities(monkeypatch):
+    calls = []
+    for name in V._FUNCTIONS:
+        monkeypatch.setitem(V._FUNCTIONS, name,
+                            lambda a, b, rng, name=name: calls.append(name) or a)
+    m = V.Mutation()
+    rng = np.random.default_rng(0)
+    tree = T.parse("F(A(stand), A(attack closest any))")
+    for _ in range(20000):
+        m.vary([tree, tree], rng, "red", None)
+    share = {name: calls.count(name) / len(calls) for name in V._FUNCTIONS}
+    for name, p in V.OPERATORS:
+        assert share[name] == pytest.approx(p, abs=0.015), name
+    assert m.n_parents == 2
+
+
+def test_children_over_100_leaves_are_drawn_again():
+    big = ("F", tuple(("A", ("attack", "random", "any")) for _ in range(99)))
+    m = V.Mutation()
+    rng = np.random.default_rng(1)
+    sizes = []
+    for _ in range(300):
+        child = m.vary([big, big], rng, "red", None)
+        assert T.invalid_reason(child) is None
+        sizes.append(len(T.leaves(child)))
+    assert max(sizes) == 100 and min(sizes) < 99  # grows to the limit, never past it
+
+
+def test_long_evolution_stays_valid():
+    space, m = V.Trees(), V.Mutation()
+    rng = np.random.default_rng(2)
+    pool = [space.sample(rng, "blue") for _ in range(8)]
+    for _ in range(3000):
+        i, j = rng.integers(len(pool), size=2)
+        child = m.vary([pool[i], pool[j]], rng, "blue", space)
+        assert space.validate(child, "blue") is None
+        pool.append(child)
+    assert max(len(T.leaves(t)) for t in pool) <= T.MAX_LEAVES
+
+
+def test_random_trees_have_bounded_depth():
+    rng = np.random.default_rng(3)
+
+    def depth(node):
+        return 0 if node[0] in "AC" else 1 + max(depth(c) for c in node[1])
+
+    for d in (0, 1, 3):
+        assert max(depth(T.random_tree(rng, d)) for _ in range(200)) <= d
+    assert T.random_tree(rng, 0)[0] == "A"
