@@ -54,7 +54,8 @@ def play(ev, red, blue, positions=None, seed=0):
     blue = parse(blue) if isinstance(blue, str) else blue
     pos = None if positions is None else np.asarray(positions, np.float32)[None]
     ps, hs, acts, _ = ev.play_raw([(red, blue)], [seed], pos)
-    return ps[0], hs[0], acts[0]
+    half = acts.shape[1] // 2
+    return ps[0], hs[0], np.stack([acts[0, :half].sum(0), acts[0, half:].sum(0)])
 
 
 MAX_HEALTH = unit_table(1)["health"]

@@ -59,6 +59,10 @@ def test_actions_are_counted_once_per_living_unit_and_step(full):
     assert o.features["actions_blue"].sum() == alive[:, half:].sum()
     kinds = dict(zip(B.ACTION_KINDS, o.features["actions_red"], strict=True))
     assert kinds["attack"] > 0 and kinds["move_away"] > 0 and kinds["heal"] == 0
+    # per unit: each unit acted once per step it was alive, and the sides add up
+    per_unit = o.features["unit_actions"].reshape(full.n_units, len(B.ACTION_KINDS))
+    np.testing.assert_array_equal(per_unit.sum(1), alive.sum(0))
+    np.testing.assert_array_equal(per_unit[:half].sum(0), o.features["actions_red"])
 
 
 def test_a_duel_is_a_function_of_the_two_trees_and_the_seed(full):

@@ -237,8 +237,8 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
 
     The returned function takes ``positions (B, 10n, 2)`` float32, ``seeds (B,)`` uint32 and
     the programs of :func:`stack_programs`, and returns ``(positions (B, steps, 10n, 2),
-    health (B, steps, 10n), actions (B, 2, 7))``: every unit's position and health after each
-    step and each side's count of each action over the battle (living units only).
+    health (B, steps, 10n), actions (B, 10n, 7))``: every unit's position and health after
+    each step and how many steps each unit performed each action while alive.
     ``stop_after`` ("sensing", "tree", "targets") makes a variant that skips the later phases
     of each step, for the benchmark's breakdown. Cached: one function (and one compilation per batch
     size) per process.
@@ -435,13 +435,13 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
             tset_new = tset | any_mark.reshape(2, -1)
 
             counted = jax.nn.one_hot(kind, len(ACTION_KINDS)) * alive[:, None]
-            counts_new = counts + jnp.stack([counted[:half].sum(0), counted[half:].sum(0)])
+            counts_new = counts + counted
             return (pos_new, h_new, cd_new, tpos_new, tset_new, counts_new), (pos_new, h_new)
 
         carry0 = (pos0, max_h, jnp.zeros(N, jnp.int32),
                   jnp.zeros((2, len(T.TARGETS), 2), jnp.float32),
                   jnp.zeros((2, len(T.TARGETS)), bool),
-                  jnp.zeros((2, len(ACTION_KINDS)), jnp.float32))
+                  jnp.zeros((N, len(ACTION_KINDS)), jnp.float32))
         carry, (ps, hs) = jax.lax.scan(step, carry0, jnp.arange(steps))
         return ps, hs, carry[5]
 

@@ -14,6 +14,10 @@ feature               length  meaning
                               heal, move_toward, move_away, go_to, set_target (the core's
                               action entropy reads these)
 ``actions_blue``      7       the same for Blue
+``unit_actions``      2240    per unit (Red's first, by type, as ``unit_positions``), how many
+                              steps it performed each action while alive: ``(320, 7)``
+                              flattened (too large to be kept in the run store; descriptors
+                              and custom analyses read it from the outcome)
 ``remaining_health``  2       Red's and Blue's remaining health as a fraction of the start
 ``end_step``          1       the step at which one side had no living unit left, or
                               ``steps`` when both still had some
@@ -103,6 +107,7 @@ class Battle(Evaluator):
         self.probe_steps = tuple(frame_timesteps(steps, probes))
         self.n_units = 10 * units
         self.features = {"actions_red": len(ACTION_KINDS), "actions_blue": len(ACTION_KINDS),
+                         "unit_actions": self.n_units * len(ACTION_KINDS),
                          "remaining_health": 2, "end_step": 1,
                          "unit_positions": len(self.probe_steps) * self.n_units * 2}
         self.pad_sizes = tuple(s for s in PAD_SIZES if s < batch) + (batch,)
@@ -204,8 +209,9 @@ class Battle(Evaluator):
         return Outcome(
             (start_blue - end_blue) / start_blue, (start_red - end_red) / start_red,
             features={
-                "actions_red": acts[0].astype(np.float32),
-                "actions_blue": acts[1].astype(np.float32),
+                "actions_red": acts[:half].sum(0).astype(np.float32),
+                "actions_blue": acts[half:].sum(0).astype(np.float32),
+                "unit_actions": acts.astype(np.float32).ravel(),
                 "remaining_health": np.array([end_red / start_red, end_blue / start_blue],
                                              np.float32),
                 "end_step": np.array([end_step], np.float32),
