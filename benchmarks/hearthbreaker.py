@@ -29,7 +29,7 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(var, "1")
 
 import numpy as np  # noqa: E402
-from game.executors import EvaluationJob, ProcessExecutor  # noqa: E402
+from common import process_scaling  # noqa: E402
 from game.model import Matchup  # noqa: E402
 from game_hearthbreaker import Duels  # noqa: E402
 from game_hearthbreaker.decks import random_deck  # noqa: E402
@@ -64,24 +64,11 @@ def evaluation_times(repeats: int, seed: int, red: str, blue: str) -> list[float
 
 
 def scaling(batch: int, repeats: int, seed: int, red: str, blue: str) -> dict[int, float]:
-    """Best wall time of ``repeats`` maps of one batch of matchups on 1 and on 2 workers."""
+    """Best wall time of ``repeats`` maps of one batch of random matchups on 1 and 2 workers."""
     rng = np.random.default_rng(seed + 2)
     matchups = [Matchup(random_deck(rng, red), random_deck(rng, blue), seed)
                 for _ in range(batch)]
-    seconds = {1: float("inf"), 2: float("inf")}
-    pools = {w: ProcessExecutor(EvaluationJob(Duels()), workers=w) for w in seconds}
-    try:
-        for pool in pools.values():  # start the workers and warm them
-            pool.map(matchups[:4])
-        for _ in range(repeats):
-            for w, pool in pools.items():  # alternate: both see the same machine load
-                t = time.perf_counter()
-                pool.map(matchups)
-                seconds[w] = min(seconds[w], time.perf_counter() - t)
-    finally:
-        for pool in pools.values():
-            pool.close()
-    return seconds
+    return process_scaling(Duels(), matchups, repeats)
 
 
 WORKER = ("import time; t = time.perf_counter(); import game_hearthbreaker as h; "

@@ -29,7 +29,7 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(var, "1")
 
 import numpy as np  # noqa: E402
-from game.executors import EvaluationJob, ProcessExecutor  # noqa: E402
+from common import process_scaling  # noqa: E402
 from game.model import Matchup  # noqa: E402
 from game_wrestling import ArenaRenderer, Duel, morphology  # noqa: E402
 from game_wrestling.physics import TIMESTEP  # noqa: E402
@@ -51,24 +51,6 @@ def serial(matchups: list[Matchup]) -> tuple[Duel, list, float, float]:
     wall, cpu = time.perf_counter(), time.thread_time()
     outcomes = duel.evaluate(matchups)
     return duel, outcomes, time.perf_counter() - wall, time.thread_time() - cpu
-
-
-def scaling(matchups: list[Matchup], repeats: int) -> dict[int, float]:
-    """Best wall time of ``repeats`` maps of ``matchups`` on 1 and on 2 worker processes."""
-    seconds = {1: float("inf"), 2: float("inf")}
-    pools = {w: ProcessExecutor(EvaluationJob(Duel()), workers=w) for w in seconds}
-    try:
-        for pool in pools.values():
-            pool.map(matchups[:8])  # start the workers and warm them up
-        for _ in range(repeats):  # alternate, so that a busy spell hurts both alike
-            for w, pool in pools.items():
-                t = time.perf_counter()
-                pool.map(matchups)
-                seconds[w] = min(seconds[w], time.perf_counter() - t)
-    finally:
-        for pool in pools.values():
-            pool.close()
-    return seconds
 
 
 def main() -> None:
@@ -110,7 +92,7 @@ def main() -> None:
           f"{'met' if overhead / step <= 0.30 else 'NOT met'})")
     print(f"  per-step Python / step   {loop / step:6.2f}  (the stepping loop alone)")
 
-    seconds = scaling(matchups[: args.batch], args.repeats)
+    seconds = process_scaling(Duel(), matchups[: args.batch], args.repeats, warm=8)
     speedup = seconds[1] / seconds[2]
     print(f"\n3. process executor, {min(args.batch, n)} duels, best of {args.repeats}")
     for w, s in seconds.items():
