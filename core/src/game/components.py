@@ -127,7 +127,19 @@ class Renderer:
     frame_shape: tuple[int, int, int] = (224, 224, 3)
 
     def render(self, outcome: Outcome, timesteps: Sequence[int]) -> np.ndarray:
-        """``(len(timesteps), H, W, 3)`` uint8 frames of the duel at ``timesteps`` (1-based)."""
+        """``(len(timesteps), H, W, 3)`` uint8 frames of the duel at ``timesteps`` (1-based).
+
+        By default one :meth:`frame` per timestep, of the outcome's trajectory (or of a
+        trajectory given directly); override for a renderer that draws frames together.
+        """
+        trajectory = outcome.trajectory if isinstance(outcome, Outcome) else outcome
+        frames = np.empty((len(timesteps), *self.frame_shape), dtype=np.uint8)
+        for i, t in enumerate(timesteps):
+            frames[i] = self.frame(trajectory, int(t))
+        return frames
+
+    def frame(self, trajectory: Any, t: int) -> np.ndarray:
+        """One ``(H, W, 3)`` uint8 frame of ``trajectory`` at timestep ``t``."""
         raise NotImplementedError
 
 

@@ -8,8 +8,6 @@ are drawn in order, Blue over Red where they overlap. About 0.3 ms per 224 x 224
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 from game.components import Renderer
 
@@ -40,14 +38,6 @@ class MapRenderer(Renderer):
         dy, dx = np.meshgrid(r, r, indexing="ij")
         keep = dx * dx + dy * dy <= dot * dot + dot  # a round disc, not a square
         self._offsets = np.stack([dy[keep], dx[keep]], axis=1)  # (P, 2) rows, cols
-
-    def render(self, outcome, timesteps: Sequence[int]) -> np.ndarray:
-        """``(len(timesteps), H, W, 3)`` uint8 frames of ``outcome``'s battle."""
-        record = outcome if isinstance(outcome, BattleRecord) else outcome.trajectory
-        frames = np.empty((len(timesteps), *self.frame_shape), dtype=np.uint8)
-        for i, t in enumerate(timesteps):
-            frames[i] = self.frame(record, int(t))
-        return frames
 
     def frame(self, record: BattleRecord, t: int) -> np.ndarray:
         """One ``(H, W, 3)`` uint8 frame at step ``t`` (clipped to the battle)."""

@@ -12,8 +12,6 @@ and, for MP4, imageio-ffmpeg).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 from game.components import Renderer
 
@@ -76,14 +74,6 @@ class ArenaRenderer(Renderer):
             c1 = int(np.clip(round(x + self.scale * 0.3), 0, size))
             img[:ground_row, min(c0, c1):max(c0, c1) + 1] = WALL
         return img
-
-    def render(self, outcome, timesteps: Sequence[int]) -> np.ndarray:
-        """``(len(timesteps), H, W, 3)`` uint8 frames of ``outcome``'s duel."""
-        record = outcome.trajectory if not isinstance(outcome, DuelRecord) else outcome
-        frames = np.empty((len(timesteps), *self.frame_shape), dtype=np.uint8)
-        for i, t in enumerate(timesteps):
-            frames[i] = self.frame(record, int(t))
-        return frames
 
     def frame(self, record: DuelRecord, t: int) -> np.ndarray:
         """One ``(H, W, 3)`` uint8 frame at timestep ``t`` (clipped to the duel)."""
