@@ -38,7 +38,8 @@ def cli() -> None:
 
 @cli.command()
 @click.option("--plugin", help="Domain to run (see `game plugins`).")
-@click.option("--descriptor", help="Behaviour descriptor (default: the domain's first).")
+@click.option("--descriptor", help="Behaviour descriptor (default: the domain's first); NAME means "
+                   "DOMAIN-NAME when the domain registered one.")
 @click.option("--search-space", "search_space", help="Swap the domain's search space.")
 @click.option("--variation", help="Swap the domain's variation operator.")
 @click.option("--renderer", help="Swap the domain's renderer.")
