@@ -266,3 +266,26 @@ def test_commands_print_json_and_fail_in_one_line(tmp_path):
     assert lineage.exit_code == 0
     rows = json.loads(lineage.output)
     assert rows[0]["id"] == task and rows[0]["generation"] == 2
+
+
+def test_a_per_side_descriptor_is_analysed_on_each_sides_own_half(tmp_path):
+    # two fields: each side's half of `allocations` is its own 2-D allocation, binned raw
+    store = make_run(tmp_path, n_gen=2, components={"descriptor": "features"},
+                     domain={"fields": 2}, descriptor={"names": "allocations", "per_side": True})
+    result = analyze(store)
+    assert result["per_side"] is True and result["pca"] is None
+    genomes = store.genomes(list(range(store.meta("next_id"))))
+    for side in ("red", "blue"):
+        points = tournament_points(store, side)
+        assert len(points["xy"])
+        ids = points[f"{side}_id"]
+        np.testing.assert_allclose(points["xy"], [genomes[int(i)] for i in ids], atol=1e-6)
+        for g in map(str, result["generations"][side]):
+            assert 0 < result["coverage"][side][g] <= 1
+    # higher-dimensional halves: one PCA per side, its own points for each side
+    store = make_run(tmp_path, "pca", n_gen=2, components={"descriptor": "features"},
+                     descriptor={"names": "allocations", "per_side": True})
+    result = analyze(store)
+    assert set(result["pca"]["explained_by_side"]) == {"red", "blue"}
+    red, blue = tournament_points(store, "red"), tournament_points(store, "blue")
+    assert red["xy"].shape == blue["xy"].shape and not np.allclose(red["xy"], blue["xy"])

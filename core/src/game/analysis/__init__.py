@@ -7,6 +7,11 @@ new ranking vectors (open-endedness), solution size and behavioural complexity
 (meta key ``analysis``) and the 2-D points in ``analysis_points``; everything reads the run
 store only.
 
+A per-side descriptor (``Descriptor.per_side``, e.g. hearthbreaker's ``mana``) is analysed
+per side on the side's own half of each duel's behaviour (its own PCA, or its raw 2-D plane):
+``analysis_points`` then holds a ``red`` and a ``blue`` point per duel instead of one
+``both`` point.
+
 Behavioural complexity needs action counts: a domain reports them as the features
 ``actions_red`` and ``actions_blue`` (counts per action type, over the duel).
 """
@@ -38,8 +43,8 @@ __all__ = ["AnalysisError", "analyze", "tournament_points", "parse_generations"]
 
 POINTS_SCHEMA = """
 CREATE TABLE IF NOT EXISTS analysis_points (
-    tag TEXT NOT NULL, red_id INTEGER NOT NULL, blue_id INTEGER NOT NULL,
-    x REAL NOT NULL, y REAL NOT NULL, PRIMARY KEY (tag, red_id, blue_id));
+    tag TEXT NOT NULL, side TEXT NOT NULL, red_id INTEGER NOT NULL, blue_id INTEGER NOT NULL,
+    x REAL NOT NULL, y REAL NOT NULL, PRIMARY KEY (tag, side, red_id, blue_id));
 """
 
 
@@ -48,10 +53,25 @@ def _per_gen(gens: dict[int, np.ndarray], values: np.ndarray) -> dict[str, float
             for g, idx in sorted(gens.items())}
 
 
+def side_parts(descriptor: Any) -> dict[str, slice]:
+    """The parts of a duel's behaviour analysed apart: each side's half for a per-side
+    descriptor (keys ``red``, ``blue``), else the whole behaviour (key ``both``)."""
+    if not descriptor.per_side:
+        return {"both": slice(None)}
+    half = descriptor.dim // 2
+    return {"red": slice(0, half), "blue": slice(half, descriptor.dim)}
+
+
+def by_side(parts: dict[str, Any]) -> dict[str, Any]:
+    """``{"red": ..., "blue": ...}`` of what :func:`side_parts`' keys map to."""
+    return {side: parts.get(side, parts.get("both")) for side in ("red", "blue")}
+
+
 def project(stores_and_tournaments: list[tuple[RunStore, Tournament]], seed: int = 0,
-            sample: int = measures.PCA_SAMPLE) -> tuple[list[np.ndarray], measures.Projection]:
-    """One PCA over the behaviours of every given tournament; ``(R, B, 2)`` points in [0, 1]
-    (NaN where invalid) for each, and the projection."""
+            sample: int = measures.PCA_SAMPLE, part: slice = slice(None)
+            ) -> tuple[list[np.ndarray], measures.Projection]:
+    """One PCA over the behaviours (their ``part``) of every given tournament; ``(R, B, 2)``
+    points in [0, 1] (NaN where invalid) for each, and the projection."""
     rng = np.random.default_rng(seed)
     picks = []
     total = sum(int(t.valid.sum()) for _, t in stores_and_tournaments)
@@ -61,29 +81,33 @@ def project(stores_and_tournaments: list[tuple[RunStore, Tournament]], seed: int
         keep = idx[rng.random(len(idx)) < share] if share < 1 else idx
         picks.append({(int(i), int(j)) for i, j in keep})
     fit = [x for (store, t), only in zip(stores_and_tournaments, picks, strict=True)
-           for _, _, x in behaviours(store, t, only=only)]
+           for _, _, x in behaviours(store, t, only=only, part=part)]
     if not fit:
         raise AnalysisError("the tournament has no valid duel with a behaviour")
     proj = measures.Projection(np.concatenate(fit), seed=seed)
     out = []
     for store, t in stores_and_tournaments:
         pts = np.full((*t.valid.shape, 2), np.nan)
-        for rows, cols, x in behaviours(store, t):
+        for rows, cols, x in behaviours(store, t, part=part):
             pts[rows, cols] = proj.transform(x)
         out.append(pts)
     proj.fit_scale(np.concatenate([p.reshape(-1, 2) for p in out]))
     return [proj.scale(p) for p in out], proj
 
 
-def side_measures(t: Tournament, s: np.ndarray, points: np.ndarray | None, raw2d: bool,
-                  bins: int, bin_size: float) -> dict[str, dict[str, dict[str, float]]]:
-    """Coverage, QD-score and novelty per generation for both sides of one tournament."""
+def side_measures(t: Tournament, s: np.ndarray, points: dict[str, np.ndarray] | None,
+                  raw2d: bool, bins: int, bin_size: float
+                  ) -> dict[str, dict[str, dict[str, float]]]:
+    """Coverage, QD-score and novelty per generation for both sides of one tournament.
+
+    ``points``: each side's ``(R, B, 2)`` points of the duels (see :func:`by_side`).
+    """
     out: dict[str, dict[str, dict[str, float]]] = {"coverage": {}, "qd_score": {}, "novelty": {}}
     for side, gens, mine in (("red", t.red_gens, s), ("blue", t.blue_gens, 1.0 - s.T)):
         out["novelty"][side] = {str(g): v for g, v in measures.novelty(mine, gens).items()}
         if points is None:
             continue
-        pts = points if side == "red" else points.transpose(1, 0, 2)
+        pts = points[side] if side == "red" else points[side].transpose(1, 0, 2)
         cov, qd = {}, {}
         for g, rows in sorted(gens.items()):
             xy = pts[rows].reshape(-1, 2)
@@ -135,22 +159,25 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     timings["elo"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
+    from ..components import archive_dim
     from ..config import build
 
-    dim = build(config).descriptor.dim
-    raw2d = dim == 2
-    if raw2d:
-        pts = np.full((*t.valid.shape, 2), np.nan)
-        for rows, cols, x in behaviours(store, t):
-            pts[rows, cols] = x
-        explained = None
-    else:
-        (pts,), proj = project([(store, t)])
-        explained = proj.explained_variance_ratio
+    descriptor = build(config).descriptor
+    raw2d = archive_dim(descriptor) == 2
+    pts: dict[str, np.ndarray] = {}
+    explained: dict[str, list[float]] = {}
+    for key, part in side_parts(descriptor).items():
+        if raw2d:
+            pts[key] = np.full((*t.valid.shape, 2), np.nan)
+            for rows, cols, x in behaviours(store, t, part=part):
+                pts[key][rows, cols] = x
+        else:
+            (pts[key],), proj = project([(store, t)], part=part)
+            explained[key] = proj.explained_variance_ratio
     timings["projection"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    per_side = side_measures(t, s, pts, raw2d, bins, bin_size)
+    per_side = side_measures(t, s, by_side(pts), raw2d, bins, bin_size)
     timings["coverage_novelty"] = time.perf_counter() - t0
 
     ids = [*map(int, t.red_ids), *map(int, t.blue_ids)]
@@ -168,7 +195,10 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
         "complexity": complexity,
         "ratings": {**{str(int(i)): float(v) for i, v in zip(t.red_ids, r_elo, strict=True)},
                     **{str(int(i)): float(v) for i, v in zip(t.blue_ids, b_elo, strict=True)}},
-        "pca": None if raw2d else {"explained_variance_ratio": explained},
+        # explained variance of the one PCA, or of each side's (per-side descriptors)
+        "pca": None if raw2d else {"explained_variance_ratio": by_side(explained)["red"],
+                                   "explained_by_side": by_side(explained)},
+        "per_side": descriptor.per_side,
         "grid": {"bin_size": bin_size} if raw2d else {"bins": bins},
         "duels": int(t.valid.size),
         "invalid_duels": int((~t.valid).sum()),
@@ -211,19 +241,24 @@ def _complexity(t: Tournament) -> dict[str, dict[str, float]] | None:
     return out
 
 
-def _store_points(store: RunStore, t: Tournament, pts: np.ndarray) -> None:
-    rows = [(t.tag, int(t.red_ids[i]), int(t.blue_ids[j]), float(pts[i, j, 0]),
+def _store_points(store: RunStore, t: Tournament, points: dict[str, np.ndarray]) -> None:
+    rows = [(t.tag, key, int(t.red_ids[i]), int(t.blue_ids[j]), float(pts[i, j, 0]),
              float(pts[i, j, 1]))
+            for key, pts in points.items()
             for i, j in zip(*np.nonzero(np.isfinite(pts).all(axis=2)), strict=True)]
     with store.conn:
+        columns = [r[1] for r in store.conn.execute("PRAGMA table_info(analysis_points)")]
+        if columns and "side" not in columns:  # an older store's points: derived, redrawn
+            store.conn.execute("DROP TABLE analysis_points")
         store.conn.executescript(POINTS_SCHEMA)
         store.conn.execute("DELETE FROM analysis_points WHERE tag = ?", (t.tag,))
-        store.conn.executemany("INSERT INTO analysis_points VALUES (?, ?, ?, ?, ?)", rows)
+        store.conn.executemany("INSERT INTO analysis_points VALUES (?, ?, ?, ?, ?, ?)", rows)
 
 
-def tournament_points(store: RunStore) -> dict[str, np.ndarray]:
+def tournament_points(store: RunStore, side: str = "red") -> dict[str, np.ndarray]:
     """The analysed tournament's 2-D points (PCA, min-max scaled) with both sides' fitness.
 
+    ``side``: whose points, for a per-side descriptor (otherwise every duel has one point).
     Returns arrays ``xy (N, 2)``, ``fitness_red``, ``fitness_blue``, ``red_id``, ``blue_id``.
     """
     try:
@@ -231,7 +266,7 @@ def tournament_points(store: RunStore) -> dict[str, np.ndarray]:
             "SELECT p.x, p.y, d.fitness_red, d.fitness_blue, p.red_id, p.blue_id"
             " FROM analysis_points p JOIN analysis_duels d ON d.tag = p.tag AND"
             " d.red_id = p.red_id AND d.blue_id = p.blue_id WHERE p.tag = 'main'"
-            " ORDER BY p.red_id, p.blue_id").fetchall()
+            " AND p.side IN (?, 'both') ORDER BY p.red_id, p.blue_id", (side,)).fetchall()
     except Exception:  # noqa: BLE001 - tables absent: never analysed
         rows = []
     if not rows:

@@ -20,11 +20,12 @@ from typing import Any
 import numpy as np
 
 from ..coevolution import Context, Reporter, make_executor
+from ..components import archive_dim
 from ..config import build
 from ..model import RED, digest
 from ..plugins import registry
 from ..store import RunStore
-from . import analyze, project, side_measures
+from . import analyze, by_side, project, side_measures, side_parts
 from .elo import elo_ratings
 from .tournament import AnalysisError, load, run_config, scores, sides
 
@@ -124,14 +125,17 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
                       "u": float(res.statistic), "p": float(res.pvalue),
                       "p_bonferroni": float(min(1.0, res.pvalue * n_tests))})
 
-    raw2d = comps.descriptor.dim == 2
+    raw2d = archive_dim(comps.descriptor) == 2
     if raw2d:
         raise AnalysisError("compare's coverage table needs a PCA of high-dimensional "
                             "behaviours; for 2-D descriptors compare the runs' `game analyze`")
-    points, proj = project(list(zip(stores, tournaments, strict=True)))
+    # one joint PCA over every run (per side for a per-side descriptor)
+    projected = {key: project(list(zip(stores, tournaments, strict=True)), part=part)
+                 for key, part in side_parts(comps.descriptor).items()}
     table = []
-    for k, (t, pts) in enumerate(zip(tournaments, points, strict=True)):
+    for k, t in enumerate(tournaments):
         sc = scores(t, domain)
+        pts = by_side({key: points[k] for key, (points, _) in projected.items()})
         m = side_measures(t, sc, pts, False, bins, 0.1)
         row = {"run": names[k], "variant": variants[variant_of(stores[k].meta("config"))[0]][
             "label"], "elo_mean": float(np.mean(per_run[k])),
@@ -148,5 +152,6 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
             "runs"]]} for k in keys],
         "mann_whitney": tests,
         "table": table,
-        "pca": {"explained_variance_ratio": proj.explained_variance_ratio},
+        "pca": {"explained_variance_ratio": by_side(
+            {key: proj.explained_variance_ratio for key, (_, proj) in projected.items()})["red"]},
     }

@@ -331,10 +331,11 @@ def _pca_section(folder: Path, store: RunStore, analysis: dict[str, Any]) -> str
     from . import AnalysisError, tournament_points
 
     try:
-        points = tournament_points(store)
+        # one point per duel, or each side's own (a per-side descriptor)
+        side_points = {side: tournament_points(store, side) for side in (RED, BLUE)}
     except AnalysisError as exc:
         return _note(f"No points: {html.escape(str(exc))}.")
-    xy = points["xy"]
+    xy = side_points[RED]["xy"]
     if not len(xy):
         return _note("No valid duel with a behaviour in the tournament.")
     pca = analysis.get("pca")
@@ -347,10 +348,16 @@ def _pca_section(folder: Path, store: RunStore, analysis: dict[str, Any]) -> str
     else:
         labels = ["descriptor 1", "descriptor 2"]
         what = "the raw 2-D descriptor of every duel of the intergenerational tournament"
+    per_side = bool(analysis.get("per_side"))
+    if per_side:
+        what += (", each side on its own half of the behaviour (a per-side descriptor"
+                 + ("; one PCA per side, the shares of variance are Red's)" if pca else ")"))
     fig = _figure(10.0, 4.4)
-    axes = fig.subplots(1, 2, sharex=True, sharey=True)
+    axes = fig.subplots(1, 2, sharex=not per_side, sharey=not per_side)
     size = float(np.clip(4000 / len(xy), 1.0, 25.0))
     for ax, side in zip(axes, (RED, BLUE), strict=True):
+        points = side_points[side]
+        xy = points["xy"]
         fitness = points[f"fitness_{side}"]
         order = np.argsort(fitness, kind="stable")  # best on top
         sc = ax.scatter(xy[order, 0], xy[order, 1], c=fitness[order], s=size, cmap=_cmap(side),

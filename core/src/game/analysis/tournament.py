@@ -226,10 +226,11 @@ def load(store: RunStore, tag: str, red: dict[int, list[int]],
 
 
 def behaviours(store: RunStore, tournament: Tournament, chunk: int = 4096,
-               only: set[tuple[int, int]] | None = None):
+               only: set[tuple[int, int]] | None = None, part: slice = slice(None)):
     """Stream the valid duels' behaviours: yields ``(rows (n,), cols (n,), X (n, dim))``.
 
-    ``only`` restricts to these (row, col) index pairs (e.g. a sample for fitting a PCA).
+    ``only`` restricts to these (row, col) index pairs (e.g. a sample for fitting a PCA);
+    ``part`` takes these columns of each behaviour (a side's half).
     """
     row = {int(s): i for i, s in enumerate(tournament.red_ids)}
     col = {int(s): j for j, s in enumerate(tournament.blue_ids)}
@@ -245,7 +246,7 @@ def behaviours(store: RunStore, tournament: Tournament, chunk: int = 4096,
             continue
         rows.append(i)
         cols.append(j)
-        vecs.append(unblob(data))
+        vecs.append(unblob(data)[part])
         if len(vecs) == chunk:
             yield np.array(rows), np.array(cols), np.stack(vecs)
             rows, cols, vecs = [], [], []
