@@ -18,7 +18,9 @@ def test_at_least_250_cards_of_every_class_are_supported():
     for cls in CLASSES:
         own = [c for c in p.supported if c.cls == cls]
         assert len(own) >= 8, cls
-    assert "a secret" in {c.reason for c in p.cards if not c.supported}
+    # every secret of the launch cards is in the vocabulary
+    secrets = [c for c in p.cards if "secret:" in c.text.lower()]
+    assert len(secrets) == 15 and all(c.supported and c.secret for c in secrets)
 
 
 def test_the_shipped_data_is_what_the_generator_makes_from_hearthstone_data():

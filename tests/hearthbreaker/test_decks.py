@@ -78,8 +78,8 @@ def test_bad_decks_say_why():
     assert "3 copies of Fireball" in deck_problem(Deck.of("mage", [fireball] * 3 + rest[:27]))
     smite = next(c.id for c in p.cards if c.name == "Holy Smite")
     assert "priest card" in deck_problem(Deck.of("mage", [smite, *deck.cards[1:]]))
-    secret = next(c for c in p.cards if c.name == "Counterspell")
-    assert "unsupported card Counterspell" in deck_problem(Deck.of("mage", [secret.id,
+    secret = next(c for c in p.cards if c.name == "Nozdormu")
+    assert "unsupported card Nozdormu" in deck_problem(Deck.of("mage", [secret.id,
                                                                           *deck.cards[1:]]))
     assert deck_problem([1, 2, 3]) == "not a deck: list"
 

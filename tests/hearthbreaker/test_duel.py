@@ -99,7 +99,7 @@ def test_the_mana_descriptor_is_each_decks_cost_mean_and_std():
     assert b.shape == (1, 4) and b.dtype == np.float32
     rm, rs, _ = deck_stats(red)
     bm, bs, _ = deck_stats(blue)
-    np.testing.assert_allclose(b[0], [rm, rs, bm, bs], rtol=1e-6)
+    np.testing.assert_allclose(b[0], np.array([rm, rs, bm, bs]) / 10, rtol=1e-6)  # tens of mana
 
 
 def test_bad_evaluator_options_are_refused():

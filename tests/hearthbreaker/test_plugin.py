@@ -10,6 +10,7 @@ from game.cli import cli
 from game.config import ConfigError, build, resolve
 from game.testing import make_run
 from game_hearthbreaker import MATCHUPS, from_code, starting_deck
+from game_hearthbreaker.cards import pool
 from game_hearthbreaker.cli import hearthbreaker as hb_cli
 
 TINY = {"n_gen": 2, "n_task": 3, "n_cell": 3, "budget": 24, "n_init": 6, "batch_size": 8,
@@ -74,7 +75,8 @@ def test_the_commands_hook_adds_the_hearthbreaker_group(hearthbreaker):
 
 def test_the_cards_command_prints_the_support_table(hearthbreaker):
     result = invoke(hb_cli, "cards")
-    assert result.output.startswith("263 of 382 cards supported")
+    n = len(pool().supported)
+    assert n >= 300 and result.output.startswith(f"{n} of 382 cards supported")
     table = invoke(hb_cli, "cards", "--markdown").output
     assert table.startswith("# Card support") and "| VAN_CS2_029 | Fireball |" in table
 
@@ -145,6 +147,6 @@ def test_each_sides_archives_hold_its_own_decks_mana_curve(hearthbreaker, tmp_pa
             genomes = store.genomes([sid for _, _, sid, *_ in elites])
             for _, _, sid, _, _, behaviour in elites:
                 mean, std, _ = deck_stats(space.from_json(genomes[sid]))
-                np.testing.assert_allclose(behaviour, [mean, std], rtol=1e-5)
+                np.testing.assert_allclose(behaviour, np.array([mean, std]) / 10, rtol=1e-5)
     finally:
         store.close()

@@ -7,7 +7,9 @@ player): each turn it
    (The Coin when it makes a larger set affordable), the most expensive card of that set
    first, recomputing after each card (cards may draw cards); a card is only played when it
    does something (a targeted spell needs a target the agent wants, an area spell needs
-   enemies, a heal needs damage); a Choose One card plays its first useful option;
+   enemies, a heal needs damage; a secret when it may go up: no copy of it up, fewer than
+   5), at what each card costs now (cost auras and discounts); a Choose One card plays its
+   first useful option;
 2. uses its hero power when 2 mana are left;
 3. attacks: with lethal damage on board and no Taunt in the way, everything goes face;
    otherwise each attack is the best trade, valued by the board value (attack + health) of
@@ -25,14 +27,21 @@ attacks on random legal targets, the hero power) until it draws "end turn"; for 
 from __future__ import annotations
 
 from .cards import (
+    BECOME_COPY,
     BOUNCE,
+    BOUNCE_COST,
     DAMAGE,
     DESTROY,
+    DIES_AT_END,
     ENEMIES,
     ENEMY_MINIONS,
     FREEZE,
+    FRIENDLY_MINIONS,
     HEAL,
+    INSTEAD,
     MINION,
+    SACRIFICE,
+    SET_HERO_HP,
     SPELL,
     STEALTH,
     TAUNT,
@@ -46,7 +55,10 @@ from .engine import (
     Minion,
     Player,
     attack,
+    can_add_secret,
     can_play,
+    cost,
+    heal_hurts,
     play,
     targets,
     use_power,
@@ -62,8 +74,10 @@ def value(m: Minion) -> int:
 
 
 def _first_chosen(spec) -> tuple[int, int]:
-    for op, sel, a, _b, _c in spec.effects:
+    for op, sel, a, _b, c in spec.effects:
         if sel == 1:  # CHOSEN
+            if op == INSTEAD:  # plan for the effect without the condition (the surer one)
+                return c[0][0], c[0][2]
             return op, a
     return -1, 0
 
@@ -75,6 +89,30 @@ def choose_target(g: Game, p: Player, spec, spell: bool):
         return None
     op, amount = _first_chosen(spec)
     o = p.opp
+    if op == SET_HERO_HP:  # lower the enemy hero's health, else raise its own
+        return o if o.hp > amount else (p if p.hp < amount else None)
+    if any(e[0] == DIES_AT_END for e in spec.effects):  # a last attack: the cheapest ready one
+        ready = [t for t in cands if t.__class__ is Minion and t.owner is p and t.can_attack()]
+        return min(ready, key=value) if ready else None
+    if op == SACRIFICE:  # the friend whose attack kills the most enemy value, for the least
+        n_bonus = p.spell_power()
+        best, best_gain = None, 0
+        for t in cands:
+            if t.__class__ is not Minion or t.owner is not p:
+                continue
+            n = t.atk + n_bonus
+            gain = sum(value(e) for e in o.board if not e.shield and e.hp <= n) - value(t)
+            if gain > best_gain:
+                best, best_gain = t, gain
+        return best
+    if op == HEAL and heal_hurts(p):  # healing hurts: a heal is a damage
+        kills = [t for t in cands if t.__class__ is Minion and t.owner is o and not t.shield
+                 and t.hp <= amount]
+        if kills:
+            return max(kills, key=value)
+        return o if o in cands else None
+    if op == BECOME_COPY:
+        return max((t for t in cands if t.__class__ is Minion), key=value, default=None)
     if spec.hostile:
         enemies = [t for t in cands if t.__class__ is Minion and t.owner is o]
         if op == DAMAGE:
@@ -99,7 +137,7 @@ def choose_target(g: Game, p: Player, spec, spell: bool):
             return None
         return max(hurt, key=lambda t: (START_HEALTH if t is p else t.max_hp) - t.hp)
     minions = [t for t in friends if t is not p]
-    if not minions or op == BOUNCE:  # returning its own minion: the agent never wants it
+    if not minions or op == BOUNCE or op == BOUNCE_COST:  # its own minion back: never wanted
         return None
     if op == TEMP_ATK:
         ready = [t for t in minions if t.can_attack()]
@@ -108,7 +146,9 @@ def choose_target(g: Game, p: Player, spec, spell: bool):
 
 
 def _useful(g: Game, p: Player, card: Card):
-    """(useful, option, target) for playing ``card`` now."""
+    """(useful, option, target) for playing ``card`` now (a secret: when it may go up)."""
+    if card.secret is not None:
+        return can_add_secret(p, card), 0, None
     specs = card.choices or (card,)
     spell = card.kind == SPELL
     for i, spec in enumerate(specs):
@@ -120,6 +160,9 @@ def _useful(g: Game, p: Player, card: Card):
             return True, i, t
         if spell and spec.effects and all(e[1] in _AREA for e in spec.effects) \
                 and not p.opp.board:
+            continue
+        if spell and spec.effects and all(e[1] == FRIENDLY_MINIONS for e in spec.effects) \
+                and not p.board:
             continue
         if spell and spec.effects and all(e[0] == HEAL for e in spec.effects) \
                 and p.hp >= START_HEALTH:
@@ -167,18 +210,18 @@ class TradeAgent:
             cands = []
             coin = None
             for card in p.hand:
-                if card.cost > p.mana + 1 or (card.kind == MINION
-                                              and len(p.board) >= BOARD_LIMIT):
+                k = cost(p, card) if g.costs or card.self_cost else card.cost
+                if k > p.mana + 1 or (card.kind == MINION and len(p.board) >= BOARD_LIMIT):
                     continue
                 if card.id == "GAME_005":
                     coin = card
                     continue
                 ok, option, target = _useful(g, p, card)
                 if ok:
-                    cands.append((card, option, target))
+                    cands.append((card, option, target, k))
             if not cands:
                 return
-            costs = [c.cost for c, _, _ in cands]
+            costs = [c[3] for c in cands]
             spent, subset = _best_spend(costs, p.mana)
             if coin is not None:
                 with_coin, _ = _best_spend(costs, p.mana + 1)
@@ -186,13 +229,12 @@ class TradeAgent:
                     play(g, p, coin)
                     continue
             if not subset:
-                free = [c for c in cands if c[0].cost == 0]
+                free = [c for c in cands if c[3] == 0]
                 if not free:
                     return
-                card, option, target = free[0]
+                card, option, target, _ = free[0]
             else:
-                card, option, target = max((cands[i] for i in subset),
-                                           key=lambda c: c[0].cost)
+                card, option, target, _ = max((cands[i] for i in subset), key=lambda c: c[3])
             play(g, p, card, target, option)
             if g.over:
                 return

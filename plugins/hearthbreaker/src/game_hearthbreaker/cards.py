@@ -8,16 +8,59 @@ not understand, by ``game hearthbreaker cards`` (and in ``CARDS.md``) and are ne
 into a deck.
 
 The vocabulary. Keywords: Taunt, Charge, Divine Shield, Windfury, Stealth, Spell Damage +N,
-Overload: (N), "Can't attack", Freeze on damage (Water Elemental). Effects, each a tuple
-``(op, selector, a, b, c)``: damage, heal, draw (self, opponent, both), summon (for you or
-for your opponent), buff (attack, health, keywords), attack this turn (minions, hero), armour,
-destroy (with an attack or damage condition), freeze, silence, equip a weapon, buff or destroy
-a weapon, mana crystals (empty, this turn only, for the opponent), transform, set attack or
-health, double attack or health, discard. They run as a battlecry, a spell, a combo (instead
-of the base effects when a card was played earlier in the turn), a deathrattle, or a trigger
-at the start or end of its owner's turn. A chosen target (``Card.target``) is shared by all
-the effects of a card that name it. Secrets, Choose One, Enrage, auras, "whenever" triggers,
-cost changes and the like are not in the vocabulary.
+Overload: (N), "Can't attack", Freeze on damage (Water Elemental), Poisonous ("destroy any
+minion damaged by this minion"), a weapon's "immune while attacking" and Gorehowl's "attacking
+a minion costs 1 attack". Effects, each a tuple ``(op, selector, a, b, c)``: damage, heal,
+draw (self, opponent, both), summon (for you or for your opponent), buff (attack, health, keywords),
+attack this turn (minions, hero), armour, destroy (with an attack or damage condition),
+freeze, silence, immune this turn, equip a weapon, buff or destroy a weapon, mana crystals
+(empty, this turn only, for the opponent), transform, set attack or health, double attack or
+health, discard, add a named or generated card to the hand (yours or the opponent's), look
+at the top cards of the deck and keep one, summon one of several minions, give minions a
+deathrattle or a "whenever" trigger, give Stealth until your next turn, control a minion or
+buff one until the end of the turn, destroy one at the start of your next turn, replace the
+hero power, and "X. if COND, deal $N damage (or buff) instead" (you control a beast, you have
+12 or less health, the target was already frozen, it is a friendly demon). They run as
+a battlecry, a spell, a combo (instead of the base effects when a card was played earlier in
+the turn), a deathrattle, or a trigger at the start or end of its owner's turn (or at the end
+of its owner's turn while they have a secret). A chosen target (``Card.target``) is shared by
+all the effects of a card that name it.
+
+Triggered text (``triggered``) chooses no target: "it" is the event's subject, which the
+engine passes as the chosen target when the effects run.
+
+- **Secrets** (``Card.secret = (trigger, effects)``): a trigger of a small vocabulary
+  (``SECRET_TRIGGERS``: your hero is attacked, a minion attacks your hero, an enemy minion
+  attacks, one of your minions is attacked, an enemy attacks, your opponent plays a minion,
+  casts a spell, casts a spell on a minion, a friendly minion dies, your hero takes fatal
+  damage) and effects, among them counter the spell, redirect the attack to another random
+  character, summon a minion as the new target, copy the minion, return the dead minion to
+  life, return the attacker to its owner's hand costing (2) more, become immune.
+- **"Whenever" and "after" triggers** (``Card.whenever``, ``EVENTS``): (event, whose,
+  condition, effects); events: a spell is cast (before it resolves, or after), a card is
+  played, a minion is summoned, dies, takes damage, a character is healed, a secret is
+  played or revealed, a turn ends, the hero or the minion attacks; whose: its owner's
+  (``OWN``), anyone's (``ANY``), its own (``ITSELF``); conditions: a race, attack N or less, a
+  minion, a card with Overload. A weapon may carry them too (Eaglehorn Bow, Truesilver
+  Champion, Sword of Justice).
+- **Auras** (``Card.aura = (scope, race, atk, hp, flags)``): adjacent minions, your other
+  minions, your minions, all other minions (of a race or any), +N attack for each other
+  minion of a race (Old Murk-Eye), Charge while you have a weapon (Southsea Deckhand),
+  attack equal to health (Lightspawn).
+- **Cost changes**: cost auras (``Card.cost_aura = (whose, kind, delta, floor, first)``: your
+  or all minions or spells cost (N) more or less, not below a floor, or only the first minion
+  of a turn), a card's own count-down (``Card.self_cost``: (1) less per other minion, other
+  card in hand, damage taken, attack of your weapon), one-turn cost changes (the next spell
+  or secret this turn, the opponent's spells next turn), and cheaper or dearer copies of a
+  card drawn or returned to the hand.
+
+Also: healing that deals damage instead (Auchenai Soulpriest's flag), a friendly minion's
+attack as damage to a group (Shadowflame), a weapon's battlecry and combo (Perdition's Blade).
+
+Not in the vocabulary (``CARDS.md`` names each card and phrase): generated cards with text
+of their own (Ysera's Dream cards, Gelbin's inventions, the Power Chord cards), doubled
+damage and healing (Prophet Velen), an enraged weapon bonus (Spiteful Smith), a hero
+replaced (Lord Jaraxxus), a turn timer (Nozdormu).
 """
 
 from __future__ import annotations
@@ -36,8 +79,8 @@ MINION, SPELL, WEAPON = 0, 1, 2
 KINDS = {"minion": MINION, "spell": SPELL, "weapon": WEAPON}
 
 # keyword flags
-TAUNT, CHARGE, SHIELD, WINDFURY, STEALTH, CANT_ATTACK, FREEZER, ELUSIVE = (
-    1, 2, 4, 8, 16, 32, 64, 128)
+(TAUNT, CHARGE, SHIELD, WINDFURY, STEALTH, CANT_ATTACK, FREEZER, ELUSIVE, IMMUNE_ATTACKING,
+ POISON, BLUNTS, HEAL_HURTS) = (1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048)
 KEYWORDS = {"taunt": TAUNT, "charge": CHARGE, "divine shield": SHIELD, "windfury": WINDFURY,
             "stealth": STEALTH, "elusive": ELUSIVE}
 
@@ -49,21 +92,62 @@ KEYWORDS = {"taunt": TAUNT, "charge": CHARGE, "divine shield": SHIELD, "windfury
  ATK_TO_HP, FULL_HEAL, DESTROY_ALL_BUT_ONE, LOSE_CRYSTAL, HAND_UP_TO, SUMMON_PER_ENEMY,
  SUMMON_FILL, COPY_DECK_MINION, DESTROY_RACE, DAMAGE_RANGE, LOSE_STEALTH, DISCARD_HAND,
  DAMAGE_HERO_ATK, DAMAGE_ARMOR, BLADE_FLURRY, DAMAGE_DRAWN_COST, DRAW_PER_DAMAGED, PER_PLAYED,
- OPP_WEAPON_DUR) = range(56)
+ OPP_WEAPON_DUR, COUNTER, REDIRECT, NEW_TARGET, COPY_MINION, RESURRECT, BOUNCE_COST, ADD_CARD,
+ DESTROY_SECRETS, INSTEAD, IF_SECRET, COST_MOD, DRAW_CHEAPER, IMMUNE, TRACK, SUMMON_ONE_OF,
+ RACE_BUFF, GAIN_WEAPON_ATK, IF_ENEMY_MINIONS, SET_HERO_HP, DRAW_CHANCE, LOSE_SHIELDS,
+ PER_SHIELD, ADD_CARD_OPP, COPY_SPELL_OTHER, BECOME_COPY, TRANSFORM_RANDOM, SPELL_DAMAGE_BUFF,
+ UPGRADE, SWAP_HAND, BETRAY, DEVOUR_ADJACENT, GIVE_DEATHRATTLE, GIVE_REBIRTH, SUMMON_CARD,
+ SHADOWFORM, SUMMON_DEMON_IF_DEAD, DOOM, DAMAGE_COUNT, CONCEAL, SHOUT, BORROW, DIES_AT_END,
+ RETURN_NEXT_TURN, GIVE_WHENEVER, SACRIFICE) = range(101)
 #: ops whose chosen target should be an enemy (the agents pick by this)
 HOSTILE = frozenset({DAMAGE, DESTROY, FREEZE, SILENCE, TRANSFORM, SET_ATK, SET_HP, STEAL,
-                     SPLIT, DAMAGE_HERO_ATK, DAMAGE_ARMOR, DAMAGE_DRAWN_COST})
+                     SPLIT, DAMAGE_HERO_ATK, DAMAGE_ARMOR, DAMAGE_DRAWN_COST, INSTEAD, BETRAY,
+                     DOOM, BORROW})
+# conditions of "if ..., deal $N damage instead"
+IF_BEAST, IF_LOW_HEALTH, IF_FROZEN, IF_FRIENDLY_DEMON = 1, 2, 3, 4
+INSTEAD_IF = {"you control a beast": IF_BEAST, "you have 12 or less health": IF_LOW_HEALTH,
+              "it was already frozen": IF_FROZEN, "it's a friendly demon": IF_FRIENDLY_DEMON}
 
 # selectors: who an effect touches
 (CHOSEN, ENEMY_HERO, OWN_HERO, SELF, ENEMY_MINIONS, ENEMIES, MINIONS, CHARACTERS,
  OTHER_CHARACTERS, FRIENDLY_MINIONS, FRIENDLY_CHARACTERS, OTHER_FRIENDLY_MINIONS, ADJACENT,
  RANDOM_ENEMY_MINION, RANDOM_ENEMY, OTHER_MINIONS, BOTH, RANDOM_OTHER_FRIEND,
- CHOSEN_ADJACENT, OTHER_ENEMIES) = range(1, 21)
+ CHOSEN_ADJACENT, OTHER_ENEMIES, RANDOM_HURT_FRIEND) = range(1, 22)
+
+# secret triggers: what of the opponent's sets a secret off (the subject becomes CHOSEN)
+(HERO_ATTACKED, MINION_ATTACKS_HERO, ENEMY_MINION_ATTACKS, MINION_ATTACKED, ENEMY_ATTACKS,
+ MINION_PLAYED, SPELL_CAST, SPELL_ON_MINION, FRIEND_DIES, FATAL, HERO_DAMAGED) = range(1, 12)
+SECRET_TRIGGERS = {
+    "when your hero is attacked": HERO_ATTACKED, "as soon as your hero is attacked": HERO_ATTACKED,
+    "when an enemy attacks your hero": HERO_ATTACKED, "when a minion attacks your hero":
+    MINION_ATTACKS_HERO, "when an enemy minion attacks": ENEMY_MINION_ATTACKS,
+    "when one of your minions is attacked": MINION_ATTACKED, "when an enemy attacks":
+    ENEMY_ATTACKS, "after your opponent plays a minion": MINION_PLAYED,
+    "when your opponent plays a minion": MINION_PLAYED, "when your opponent casts a spell":
+    SPELL_CAST, "when an enemy casts a spell on a minion": SPELL_ON_MINION,
+    "when a friendly minion dies": FRIEND_DIES, "when your hero takes fatal damage": FATAL,
+    "when your hero takes damage": HERO_DAMAGED,
+}
+
+# "whenever" events: (event, whose, condition) -> effects, the subject of the event CHOSEN
+(EV_SPELL, EV_SPELL_AFTER, EV_PLAY, EV_SUMMON, EV_DIES, EV_DAMAGED, EV_HEALED, EV_SECRET,
+ EV_TURN_END, EV_HERO_ATTACKS, EV_REVEALED, EV_MINION_ATTACKS) = range(1, 13)
+OWN, ANY, ITSELF = 0, 1, 2  # whose events: its owner's, anyone's, its own
+
+# aura scopes: which minions an aura reaches
+(AURA_ADJACENT, AURA_OTHER_FRIENDS, AURA_FRIENDS, AURA_OTHERS, AURA_PER_OTHER,
+ AURA_IF_WEAPON, AURA_ATK_IS_HP) = range(1, 8)
+
+# what a card's own cost counts down by: each other minion, each other card in hand, each
+# damage of its hero, each attack of its weapon
+PER_MINION, PER_HAND_CARD, PER_HERO_DAMAGE, PER_WEAPON_ATK = range(1, 5)
+# what a cost change reaches (besides minions and spells by kind): secrets
+SECRETS = 3
 
 # chosen-target kinds: which characters may be chosen
-ANY_CHAR, ANY_MINION, ENEMY_CHAR, ENEMY_MINION, FRIENDLY_MINION = 1, 2, 3, 4, 5
+ANY_CHAR, ANY_MINION, ENEMY_CHAR, ENEMY_MINION, FRIENDLY_MINION, HERO = 1, 2, 3, 4, 5, 6
 # conditions on a chosen or random target: (kind, value)
-ATK_LE, ATK_GE, DAMAGED, UNDAMAGED, RACE, TAUNTED = 1, 2, 3, 4, 5, 6
+ATK_LE, ATK_GE, DAMAGED, UNDAMAGED, RACE, TAUNTED, IS_MINION, OVERLOADS = 1, 2, 3, 4, 5, 6, 7, 8
 
 
 class Unsupported(ValueError):
@@ -95,7 +179,8 @@ class Card:
                  "health", "race", "text", "flags", "spell_damage", "overload", "target",
                  "cond", "effects", "combo", "deathrattle", "start_turn", "end_turn",
                  "supported", "reason", "index", "hostile", "needs_target", "legendary",
-                 "basic", "enrage", "choices")
+                 "basic", "enrage", "choices", "secret", "whenever", "aura", "cost_aura",
+                 "self_cost")
 
     def __init__(self, record: dict, index: int):
         self.id: str = record["id"]
@@ -122,6 +207,11 @@ class Card:
         self.end_turn: tuple = ()
         self.enrage: tuple[int, int] | None = None
         self.choices: tuple | None = None
+        self.secret: tuple | None = None  # (trigger, effects)
+        self.whenever: tuple = ()  # ((event, whose, cond, effects), ...)
+        self.aura: tuple | None = None  # (scope, race, atk, hp, flags)
+        self.cost_aura: tuple | None = None  # (whose, kind, delta, floor, first of the turn)
+        self.self_cost = 0  # PER_MINION, ...: its cost is (1) less per each
         try:
             parse(self)
         except Unsupported as exc:
@@ -240,8 +330,120 @@ def sentence(s: str, st: _Parse) -> list[tuple]:
         return [(DAMAGE, OTHER_ENEMIES, int(m[2]), True, 1), (DAMAGE, sel, int(m[1]), True, 1)]
     if s == "all minions lose stealth":
         return [(LOSE_STEALTH, 0, 0, 0, 0)]
-    if s == "destroy all enemy secrets":  # there are no secrets in this engine
+    if m := re.fullmatch(r"the next (secret|spell) you (?:play|cast) this turn costs "
+                         r"\((\d+)\)( less)?", s):
+        what = SECRETS if m[1] == "secret" else SPELL
+        # (COST_MOD, 0, delta, (what, to zero, once), for the opponent's next turn)
+        return [(COST_MOD, 0, -int(m[2]) if m[3] else 0, (what, not m[3], True), 0)]
+    if s == "enemy spells cost (0) next turn":
+        return [(COST_MOD, 0, 0, (SPELL, True, False), 1)]
+    if m := re.fullmatch(r"give a beast \+(\d+) attack and immune this turn", s):
+        sel = st.choose(FRIENDLY_MINION, (RACE, "beast"))
+        return [(TEMP_ATK, sel, int(m[1]), 0, 0), (IMMUNE, sel, 0, 0, 0)]
+    if s == "look at the top 3 cards of your deck":
+        return [(TRACK, 0, 3, 0, 0)]
+    if s == "draw one and discard the others":  # done by TRACK
         return []
+    if s == "summon a random beast companion":
+        return [(SUMMON_ONE_OF, 0, 0, 0, companions())]
+    if m := re.fullmatch(r"gain \+(\d+) durability", s):
+        return [(WEAPON_BUFF, 0, 0, int(m[1]), 0)]
+    if m := re.fullmatch(r"give (all other murlocs|your totems) \+(\d+) (attack|health)", s):
+        n = int(m[2])
+        atk, hp = (n, 0) if m[3] == "attack" else (0, n)
+        mine, race = (0, "murloc") if m[1] == "all other murlocs" else (1, "totem")
+        return [(RACE_BUFF, mine, atk, hp, race)]
+    if s == "destroy a murloc and gain +2/+2":
+        return [(DESTROY, st.choose(ANY_MINION, (RACE, "murloc")), 0, 0, 0),
+                (BUFF, SELF, 2, 2, 0)]
+    if s == "gain attack equal to the attack of your weapon":
+        return [(GAIN_WEAPON_ATK, SELF, 0, 0, 0)]
+    if m := re.fullmatch(r"if your opponent has (\d+) or more minions, take control of one at "
+                         r"random", s):
+        return [(IF_ENEMY_MINIONS, 0, int(m[1]), 0,
+                 ((STEAL, RANDOM_ENEMY_MINION, 0, None, 1),))]
+    if m := re.fullmatch(r"set a hero's remaining health to (\d+)", s):
+        return [(SET_HERO_HP, st.choose(HERO), int(m[1]), 0, 0)]
+    if m := re.fullmatch(r"you have a (\d+)% chance to draw an extra card", s):
+        return [(DRAW_CHANCE, 0, int(m[1]), 0, 0)]
+    if s == "all minions lose divine shield":
+        return [(LOSE_SHIELDS, 0, 0, 0, 0)]
+    if m := re.fullmatch(r"gain \+(\d+)/\+(\d+) for each shield lost", s):
+        return [(PER_SHIELD, SELF, int(m[1]), int(m[2]), 0)]
+    if m := re.fullmatch(r"give your opponent (\d+) bananas", s):
+        return [(ADD_CARD_OPP, 0, int(m[1]), 0, bananas())]
+    if s == "put a copy into the other player's hand":
+        return [(COPY_SPELL_OTHER, CHOSEN, 0, 0, 0)]
+    if s == "choose a minion and become a copy of it":
+        return [(BECOME_COPY, st.choose(ANY_MINION), 0, 0, 0)]
+    if m := re.fullmatch(r"transform another random minion into a (\d+/\d+) [a-z]+ or a "
+                         r"(\d+/\d+) [a-z]+", s):
+        return [(TRANSFORM_RANDOM, 0, 0, 0, (_stats(m[1]), _stats(m[2])))]
+    if m := re.fullmatch(r"give adjacent minions spell damage \+(\d+)", s):
+        return [(SPELL_DAMAGE_BUFF, ADJACENT, int(m[1]), 0, 0)]
+    if s == "if you have a weapon, give it +1/+1":
+        return [(UPGRADE, 0, 1, 1, 0)]
+    if m := re.fullmatch(r"otherwise equip a (\d+/\d+) weapon", s):
+        return [(EQUIP, 0, *_stats(m[1]), 0)]  # run by UPGRADE when there is no weapon
+    if s == "swap this minion with a random one in your hand":
+        return [(SWAP_HAND, SELF, 0, 0, 0)]
+    if m := re.fullmatch(r"restore ([#\d]+) health to a damaged friendly character", s):
+        return [(HEAL, RANDOM_HURT_FRIEND, _n(m[1]), 0, 0)]
+    if s == "force an enemy minion to deal its damage to the minions next to it":
+        return [(BETRAY, st.choose(ENEMY_MINION), 0, 0, 0)]
+    if s == "destroy both adjacent minions and gain their attack and health":
+        return [(DEVOUR_ADJACENT, SELF, 0, 0, 0)]
+    if m := re.fullmatch(r"give your minions the deathrattle to (.+)", s):
+        inner = triggered(m[1], st.card)
+        if any(e[1] in (CHOSEN, SELF, ADJACENT) for e in inner):
+            raise Unsupported(f"'{s}'")
+        return [(GIVE_DEATHRATTLE, FRIENDLY_MINIONS, 0, 0, inner)]
+    if s == "choose a minion":  # the next sentence says what happens to it
+        st.choose(ANY_MINION)
+        return []
+    if s == "when that minion is destroyed, return it to the battlefield":
+        if not st.target:
+            raise Unsupported(f"'{s}'")
+        return [(GIVE_REBIRTH, CHOSEN, 0, 0, 0)]
+    if m := re.fullmatch(r"your hero power becomes 'deal (\d+) damage' if already in "
+                         r"shadowform: (\d+) damage", s):
+        return [(SHADOWFORM, 0, int(m[1]), int(m[2]), 0)]
+    if s == "if it dies, summon a random demon":
+        return [(SUMMON_DEMON_IF_DEAD, 0, 0, 0, 0)]
+    if s == "choose an enemy minion":  # the next sentence says what happens to it
+        st.choose(ENEMY_MINION)
+        return []
+    if s == "at the start of your turn, destroy it":
+        if not st.target:
+            raise Unsupported(f"'{s}'")
+        return [(DOOM, CHOSEN, 0, 0, 0)]
+    if s == "give your minions stealth until your next turn":
+        return [(CONCEAL, FRIENDLY_MINIONS, 0, 0, 0)]
+    if s == "your minions can't be reduced below 1 health this turn":
+        return [(SHOUT, 0, 0, 0, 0)]
+    if m := re.fullmatch(r"gain control of an enemy minion with (\d+) or less attack until end "
+                         r"of turn", s):
+        return [(BORROW, st.choose(ENEMY_MINION, (ATK_LE, int(m[1]))), 0, 0, 0)]
+    if m := re.fullmatch(r"give a friendly minion \+(\d+)/\+(\d+) until end of turn", s):
+        sel = st.choose(FRIENDLY_MINION)
+        return [(BUFF, sel, int(m[1]), int(m[2]), 0), (DIES_AT_END, sel, 0, 0, 0)]
+    if s == "return this to your hand next turn":
+        return [(RETURN_NEXT_TURN, 0, 0, 0, st.card)]
+    if s == "whenever it attacks, draw a card":
+        if not st.target:
+            raise Unsupported(f"'{s}'")
+        return [(GIVE_WHENEVER, CHOSEN, 0, 0,
+                 ((EV_MINION_ATTACKS, ITSELF, None, ((DRAW, 0, 1, 0, 0),)),))]
+    if s == "destroy a friendly minion and deal its attack damage to all enemy minions":
+        return [(SACRIFICE, st.choose(FRIENDLY_MINION), 0, True, ENEMY_MINIONS)]
+    if s == "destroy all enemy secrets":
+        return [(DESTROY_SECRETS, 0, 0, 0, 0)]
+    if m := re.fullmatch(r"gain \+(\d+)/\+(\d+)", s):
+        return [(BUFF, SELF, int(m[1]), int(m[2]), 0)]
+    if m := re.fullmatch(r"gain \+(\d+) attack( this turn)?", s):
+        return [(TEMP_ATK if m[2] else BUFF, SELF, int(m[1]), 0, 0)]
+    if m := re.fullmatch(r"add an? '([a-z ]+)' spell to your hand", s):
+        return [(ADD_CARD, 0, 1, 0, m[1])]
     if s == "destroy all other minions and discard your hand":
         return [(DESTROY, OTHER_MINIONS, 0, 0, 0), (DISCARD_HAND, 0, 0, 0, 0)]
     if s == "destroy your opponent's weapon and draw cards equal to its durability":
@@ -402,6 +604,8 @@ def sentence(s: str, st: _Parse) -> list[tuple]:
         if m[2] == "a random enemy minion":
             return [(STEAL, RANDOM_ENEMY_MINION, 0, cond, 1)]
         return [(STEAL, st.choose(ENEMY_MINION, cond), 0, 0, 0)]
+    if s == "return a friendly minion to your hand":
+        s = "return a friendly minion from the battlefield to your hand"
     if m := re.fullmatch(r"return (a friendly minion from the battlefield to your hand|"
                          r"an enemy minion to your opponent's hand|"
                          r"a minion to its owner's hand|all minions to their owner's hand)", s):
@@ -469,27 +673,128 @@ def effects(text: str, st: _Parse) -> tuple:
     """The effects of a run of sentences."""
     out: list[tuple] = []
     for s in re.split(r"\.\s*", text.strip().rstrip(".")):
-        if s:
-            out.extend(sentence(s.strip(), st))
+        s = s.strip()
+        if not s:
+            continue
+        if m := re.fullmatch(r"if ([a-z0-9' ]+), deal (\$\d+)(?: damage)? instead", s):
+            # the sentence before, or this damage when the condition holds (on its target)
+            if m[1] not in INSTEAD_IF or not out or any(e[1] != CHOSEN for e in out):
+                raise Unsupported(f"'{s}'")
+            out = [(INSTEAD, CHOSEN, _n(m[2]), INSTEAD_IF[m[1]], tuple(out))]
+            continue
+        if m := re.fullmatch(r"if (it's a friendly demon), give it \+(\d+)/\+(\d+) instead", s):
+            if not out or any(e[1] != CHOSEN for e in out):
+                raise Unsupported(f"'{s}'")
+            buff = ((BUFF, CHOSEN, int(m[2]), int(m[3]), 0),)
+            out = [(INSTEAD, CHOSEN, buff, INSTEAD_IF[m[1]], tuple(out))]
+            continue
+        if m := re.fullmatch(r"(?:that card|it) costs \((\d+)\) less", s):
+            # the card just drawn, or the minion just returned to the hand
+            if out == [(DRAW, 0, 1, 0, 0)]:
+                out = [(DRAW_CHEAPER, 0, int(m[1]), 0, 0)]
+            elif len(out) == 1 and out[0][0] == BOUNCE and out[0][1] == CHOSEN:
+                out = [(BOUNCE_COST, CHOSEN, -int(m[1]), 0, 0)]
+            else:
+                raise Unsupported(f"'{s}'")
+            continue
+        if s in ("then, it dies", "horribly") and out and out[-1][0] == DIES_AT_END:
+            continue  # said by DIES_AT_END (Power Overwhelming)
+        out.extend(sentence(s, st))
+        if len(out) >= 2 and out[-2][0] == UPGRADE and out[-1][0] == EQUIP:
+            # "if you have a weapon, give it +1/+1. otherwise equip a 1/3 weapon"
+            out[-2:] = [(UPGRADE, 0, out[-2][2], out[-2][3], out[-1][2:4])]
     return tuple(out)
 
 
 SECTION = re.compile(r"\b(battlecry|deathrattle|combo|overload|secret|enrage|choose one)\s*[:-]"
                      r"\s*")
 TRIGGER = re.compile(r"at the (start|end) of your turn, (.+)")
+COST_AURA = re.compile(r"(all|your) (minions|spells) cost \((\d+)\) (more|less)"
+                       r"(?:, but not less than \((\d+)\))?")
+SELF_COST = {
+    "costs (1) less for each other minion on the battlefield": PER_MINION,
+    "costs (1) less for each other card in your hand": PER_HAND_CARD,
+    "costs (1) less for each damage your hero has taken": PER_HERO_DAMAGE,
+}
+IF_SECRET_AT_END = re.compile(r"if you control a secret at the end of your turn, (.+)")
+WHENEVER = re.compile(r"((?:whenever|after|at the end of) [^,]+), (.+)")
+#: "whenever" and "after" phrases: (event, whose, condition on the event's subject)
+EVENTS = {
+    "whenever you cast a spell": (EV_SPELL, OWN, None),
+    "whenever a player casts a spell": (EV_SPELL, ANY, None),
+    "after you cast a spell": (EV_SPELL_AFTER, OWN, None),
+    "whenever you play a card": (EV_PLAY, OWN, None),
+    "whenever you play a card with overload": (EV_PLAY, OWN, (OVERLOADS, 0)),
+    "whenever you summon a beast": (EV_SUMMON, OWN, (RACE, "beast")),
+    "after you summon a minion": (EV_SUMMON, OWN, None),
+    "whenever a murloc is summoned": (EV_SUMMON, ANY, (RACE, "murloc")),
+    "whenever you summon a minion with 3 or less attack": (EV_SUMMON, OWN, (ATK_LE, 3)),
+    "whenever a friendly beast dies": (EV_DIES, OWN, (RACE, "beast")),
+    "after a friendly minion dies": (EV_DIES, OWN, None),
+    "whenever a minion dies": (EV_DIES, ANY, None),
+    "whenever this minion takes damage": (EV_DAMAGED, ITSELF, None),
+    "whenever a friendly minion takes damage": (EV_DAMAGED, OWN, None),
+    "whenever a minion takes damage": (EV_DAMAGED, ANY, None),
+    "whenever a character is healed": (EV_HEALED, ANY, None),
+    "whenever a minion is healed": (EV_HEALED, ANY, (IS_MINION, 0)),
+    "whenever a secret is played": (EV_SECRET, ANY, None),
+    "at the end of each turn": (EV_TURN_END, ANY, None),
+    "whenever your hero attacks": (EV_HERO_ATTACKS, OWN, None),
+    "whenever a secret is revealed": (EV_REVEALED, OWN, None),
+}
+AURA = re.compile(r"(your other|your|all other|adjacent) (minions|beasts|murlocs|pirates) have "
+                  r"(.+)")
+AURA_SCOPES = {"your other": AURA_OTHER_FRIENDS, "your": AURA_FRIENDS, "all other": AURA_OTHERS,
+               "adjacent": AURA_ADJACENT}
+#: sentences of a triggered text about the event's subject ("it"), which becomes CHOSEN
+IT = {
+    "give it charge": ((BUFF, CHOSEN, 0, 0, CHARGE),),
+    "destroy it": ((DESTROY, CHOSEN, 0, 0, 0),),
+    "summon a copy of it": ((COPY_MINION, CHOSEN, 0, 0, 0),),
+    "counter it": ((COUNTER, 0, 0, 0, 0),),
+    "reduce its health to 1": ((SET_HP, CHOSEN, 1, 0, 0),),
+    "return it to its owner's hand. it costs (2) more": ((BOUNCE_COST, CHOSEN, 2, 0, 0),),
+    "instead it attacks another random character": ((REDIRECT, CHOSEN, 0, 0, 0),),
+    "return it to life with 1 health": ((RESURRECT, CHOSEN, 1, 0, 0),),
+    "prevent it and become immune this turn": ((IMMUNE, OWN_HERO, 0, 0, 0),),
+    "deal that much damage to the enemy hero": ((DAMAGE_COUNT, ENEMY_HERO, 0, 0, 0),),
+    "restore #2 health to it": ((HEAL, CHOSEN, 2, 0, 0),),
+    "put a copy into the other player's hand": ((COPY_SPELL_OTHER, CHOSEN, 0, 0, 0),),
+    "give it +1/+1 and this loses 1 durability": ((BUFF, CHOSEN, 1, 1, 0),
+                                                   (WEAPON_BUFF, 0, 0, -1, 0)),
+}
+
+
+def triggered(body: str, card: Card) -> tuple:
+    """The effects of a secret's or a "whenever" trigger's text: no target is chosen; "it" is
+    the event's subject (CHOSEN when the effects run)."""
+    body = body.strip().rstrip(".").strip()
+    if body in IT:
+        return IT[body]
+    if m := re.fullmatch(r"deal (\$\d+) damage to it", body):
+        return ((DAMAGE, CHOSEN, _n(m[1]), True, 1),)
+    if m := re.fullmatch(r"summon an? (\d+/\d+)(?: [a-z]+)? as the new target", body):
+        atk, hp = _stats(m[1])
+        return ((NEW_TARGET, 0, atk, hp, 0),)
+    st = _Parse(card)
+    found = effects(body, st)
+    if st.target or any(e[1] == CHOSEN for e in found):
+        raise Unsupported(f"'{body}'")
+    return found
 
 
 def parse(card: Card) -> None:
     """Fill ``card``'s keywords and effects from its text; raise Unsupported on the rest."""
-    text = normalise(card.text)
+    text = normalise(card.text).replace(".' ", "' ")  # a full stop in quotes ends nothing
+    if m := re.fullmatch(r'give your minions "deathrattle: (.+?)\.?"\.?', text):
+        text = f"give your minions the deathrattle to {m[1]}"  # not the card's own
     parts = SECTION.split(text)
     head, sections = parts[0].strip(" ."), list(zip(parts[1::2], parts[2::2], strict=True))
     st = _Parse(card)
     if card.kind == SPELL:
         card.effects = effects(head, st) if head else ()
-        if not card.effects and not any(k == "choose one" for k, _ in sections):
-            raise Unsupported("a secret" if any(k == "secret" for k, _ in sections)
-                              else "a spell with no effect")
+        if not card.effects and not any(k in ("choose one", "secret") for k, _ in sections):
+            raise Unsupported("a spell with no effect")
     elif head:
         for s in re.split(r"\.\s*", head):
             s = s.strip(" ,")
@@ -499,8 +804,44 @@ def parse(card: Card) -> None:
                 card.spell_damage = int(m[1])
             elif s == "can't attack":
                 card.flags |= CANT_ATTACK
+            elif s == "your hero is immune while attacking" and card.kind == WEAPON:
+                card.flags |= IMMUNE_ATTACKING
+            elif s == "destroy any minion damaged by this minion":
+                card.flags |= POISON
             elif s == "freeze any character damaged by this minion":
                 card.flags |= FREEZER
+            elif (m := WHENEVER.fullmatch(s)) and m[1] in EVENTS:
+                card.whenever += ((*EVENTS[m[1]], triggered(m[2], card)),)
+            elif m := AURA.fullmatch(s):
+                atk, hp, flags = _buff(m[3])
+                card.aura = (AURA_SCOPES[m[1]], "" if m[2] == "minions" else m[2][:-1], atk, hp,
+                             flags)
+            elif s == "this minion's attack is always equal to its health":
+                card.aura = (AURA_ATK_IS_HP, "", 0, 0, 0)
+            elif s == "attacking a minion costs 1 attack instead of 1 durability" \
+                    and card.kind == WEAPON:
+                card.flags |= BLUNTS
+            elif s == "your cards and powers that restore health now deal damage instead":
+                card.flags |= HEAL_HURTS
+            elif s == "has charge while you have a weapon equipped":
+                card.aura = (AURA_IF_WEAPON, "", 0, 0, CHARGE)
+            elif m := re.fullmatch(r"has \+(\d+) attack for each other (murloc) on the "
+                                   r"battlefield", s):
+                card.aura = (AURA_PER_OTHER, m[2], int(m[1]), 0, 0)
+            elif m := COST_AURA.fullmatch(s):
+                whose = ANY if m[1] == "all" else OWN
+                kind = MINION if m[2] == "minions" else SPELL
+                delta = _n(m[3]) * (1 if m[4] == "more" else -1)
+                card.cost_aura = (whose, kind, delta, int(m[5] or 0), False)
+            elif m := re.fullmatch(r"the first minion you play each turn costs \((\d+)\) less", s):
+                card.cost_aura = (OWN, MINION, -int(m[1]), 0, True)
+            elif s in SELF_COST:
+                card.self_cost = SELF_COST[s]
+            elif s == "taunt costs (1) less per attack of your weapon":
+                card.flags |= TAUNT
+                card.self_cost = PER_WEAPON_ATK
+            elif m := IF_SECRET_AT_END.fullmatch(s):
+                card.end_turn = ((IF_SECRET, 0, 0, 0, triggered(m[1], card)),)
             elif m := TRIGGER.fullmatch(s):
                 found = effects(m[2], st)
                 if any(e[1] == CHOSEN for e in found):
@@ -529,13 +870,19 @@ def parse(card: Card) -> None:
             if any(e[1] in (CHOSEN, SELF, ADJACENT) for e in card.deathrattle):
                 raise Unsupported(f"'deathrattle: {body}'")
         elif key == "combo":
-            if card.kind == WEAPON:
-                raise Unsupported("a weapon combo")
+            instead = " instead" in body  # the combo replaces the base effects, else adds
             body = body.replace(" instead", "")
             if body.startswith("+"):  # "give a minion +2 attack. combo: +4 attack instead."
                 body = "give a minion " + body
+            if re.fullmatch(r"deal \$?\d+\.?", body):  # "combo: deal 2 instead"
+                body = body.rstrip(".") + " damage"
             combo = effects(body, st)
-            card.combo = combo if card.kind == SPELL else card.effects + combo
+            card.combo = combo if instead else card.effects + combo
+        elif key == "secret" and card.kind == SPELL and not head:
+            m = re.fullmatch(r"([^,]+), (.+)", body)
+            if not m or m[1] not in SECRET_TRIGGERS:
+                raise Unsupported(f"'secret: {body}'")
+            card.secret = (SECRET_TRIGGERS[m[1]], triggered(m[2], card))
         elif key == "enrage" and card.kind == MINION:
             atk, hp, flags = _buff(body.strip().rstrip("."))
             if hp:
@@ -551,8 +898,8 @@ def parse(card: Card) -> None:
             card.choices = tuple(options)
         else:
             raise Unsupported(f"'{key}'")
-    if card.kind == WEAPON and card.effects:
-        raise Unsupported("a weapon battlecry")
+    if card.kind == SPELL and card.whenever:
+        raise Unsupported("a spell with a 'whenever' trigger")
     card.target, card.cond = st.target, st.cond
 
 
@@ -657,6 +1004,41 @@ def token(atk: int, hp: int, flags: int = 0) -> Card:
         card.flags = flags
         _TOKENS[key] = card
     return card
+
+
+@cache
+def shadow_power(n: int) -> Card:
+    """Shadowform's hero power: a 2-mana spell, deal ``n`` damage."""
+    card = Card({"id": f"power_shadow_{n}", "dbf": 0, "name": "Mind Spike" if n == 2 else
+                 "Mind Shatter", "class": "priest", "type": "spell", "rarity": "free",
+                 "cost": 2, "atk": 0, "health": 0, "text": f"Deal {n} damage."}, -1)
+    assert card.supported, card.reason
+    return card
+
+
+@cache
+def bananas() -> Card:
+    """King Mukla's Bananas: a 1-mana spell, give a minion +1/+1."""
+    card = Card({"id": "bananas", "dbf": 0, "name": "Bananas", "class": "neutral",
+                 "type": "spell", "rarity": "free", "cost": 1, "atk": 0, "health": 0,
+                 "text": "Give a minion +1/+1."}, -1)
+    assert card.supported, card.reason
+    return card
+
+
+@cache
+def companions() -> tuple[Card, ...]:
+    """Animal Companion's three beasts: Huffer, Leokk, Misha."""
+    out = []
+    for name, atk, hp, text in (("Huffer", 4, 2, "<b>Charge</b>"),
+                                ("Leokk", 2, 4, "Your other minions have +1 Attack."),
+                                ("Misha", 4, 4, "<b>Taunt</b>")):
+        card = Card({"id": f"companion_{name.lower()}", "dbf": 0, "name": name,
+                     "class": "hunter", "type": "minion", "rarity": "free", "cost": 3,
+                     "atk": atk, "health": hp, "race": "beast", "text": text}, -1)
+        assert card.supported, (name, card.reason)
+        out.append(card)
+    return tuple(out)
 
 
 #: each class's basic hero power, as card text the parser reads (Shaman's is special)

@@ -117,12 +117,18 @@ class Duels(Evaluator):
         )
 
 
+#: the descriptor's unit: ten mana (the crystal cap)
+MANA_SCALE = np.float32(10.0)
+
+
 class Mana(Descriptor):
     """Mana cost mean and standard deviation of each deck: the paper's 2-D descriptor per side.
 
     The duel's behaviour is Red's (mean, std) then Blue's; it is ``per_side``, so each side's
     archives hold only its own deck's pair (the run store keeps all four numbers of a
-    tournament duel).
+    tournament duel). Costs are counted in tens of mana (:data:`MANA_SCALE`, the crystal cap),
+    so every real deck's pair lies in [0, 1]², the plane ``game analyze --bin-size`` bins
+    (0.1 = one mana); the euclidean archive is indifferent to the common scale.
     """
 
     metric = "euclidean"
@@ -131,7 +137,8 @@ class Mana(Descriptor):
     per_side = True
 
     def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
-        """``(batch, 4)`` float32: (mean, std) of Red's deck costs, then of Blue's."""
+        """``(batch, 4)`` float32: (mean, std) of Red's deck costs, then of Blue's, / 10."""
         if not outcomes:
             return np.zeros((0, 4), np.float32)
-        return np.stack([np.asarray(o.features["mana"], dtype=np.float32) for o in outcomes])
+        return np.stack([np.asarray(o.features["mana"], dtype=np.float32) / MANA_SCALE
+                         for o in outcomes])
