@@ -289,3 +289,18 @@ def test_a_per_side_descriptor_is_analysed_on_each_sides_own_half(tmp_path):
     assert set(result["pca"]["explained_by_side"]) == {"red", "blue"}
     red, blue = tournament_points(store, "red"), tournament_points(store, "blue")
     assert red["xy"].shape == blue["xy"].shape and not np.allclose(red["xy"], blue["xy"])
+
+
+def test_compare_bins_a_raw_2d_descriptor_per_side(tmp_path):
+    # per-side 2-D halves (two fields): no PCA, each side's plane binned with bin_size
+    settings = dict(n_gen=2, components={"descriptor": "features"}, domain={"fields": 2},
+                    descriptor={"names": "allocations", "per_side": True})
+    stores = [make_run(tmp_path, f"s{seed}", seed=seed, **settings) for seed in (1, 2)]
+    result = compare(stores, ["s1", "s2"], top=3, bin_size=0.25)
+    assert result["pca"] is None and result["grid"] == {"bin_size": 0.25}
+    for row in result["table"]:
+        for side in ("red", "blue"):
+            # at most 16 cells of side 0.25 in the unit square
+            assert row[f"coverage_{side}"] * 16 == pytest.approx(round(row[f"coverage_{side}"]
+                                                                       * 16))
+            assert 0 < row[f"coverage_{side}"] <= 1

@@ -95,6 +95,33 @@ def project(stores_and_tournaments: list[tuple[RunStore, Tournament]], seed: int
     return [proj.scale(p) for p in out], proj
 
 
+def duel_points(stores_and_tournaments: list[tuple[RunStore, Tournament]], descriptor: Any
+                ) -> tuple[list[dict[str, np.ndarray]], dict[str, Any] | None]:
+    """Each tournament's 2-D duel points, keyed as :func:`side_parts`, and the PCA's explained
+    variance by side (None when the behaviours, or each side's half, are 2-D and used raw).
+
+    One PCA is fitted over every given tournament (per side for a per-side descriptor).
+    """
+    from ..components import archive_dim
+
+    raw2d = archive_dim(descriptor) == 2
+    runs: list[dict[str, np.ndarray]] = [{} for _ in stores_and_tournaments]
+    explained: dict[str, list[float]] = {}
+    for key, part in side_parts(descriptor).items():
+        if raw2d:
+            for k, (store, t) in enumerate(stores_and_tournaments):
+                pts = np.full((*t.valid.shape, 2), np.nan)
+                for rows, cols, x in behaviours(store, t, part=part):
+                    pts[rows, cols] = x
+                runs[k][key] = pts
+        else:
+            points, proj = project(stores_and_tournaments, part=part)
+            for k, pts in enumerate(points):
+                runs[k][key] = pts
+            explained[key] = proj.explained_variance_ratio
+    return runs, (None if raw2d else by_side(explained))
+
+
 def side_measures(t: Tournament, s: np.ndarray, points: dict[str, np.ndarray] | None,
                   raw2d: bool, bins: int, bin_size: float
                   ) -> dict[str, dict[str, dict[str, float]]]:
@@ -159,21 +186,11 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     timings["elo"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    from ..components import archive_dim
     from ..config import build
 
     descriptor = build(config).descriptor
-    raw2d = archive_dim(descriptor) == 2
-    pts: dict[str, np.ndarray] = {}
-    explained: dict[str, list[float]] = {}
-    for key, part in side_parts(descriptor).items():
-        if raw2d:
-            pts[key] = np.full((*t.valid.shape, 2), np.nan)
-            for rows, cols, x in behaviours(store, t, part=part):
-                pts[key][rows, cols] = x
-        else:
-            (pts[key],), proj = project([(store, t)], part=part)
-            explained[key] = proj.explained_variance_ratio
+    (pts,), explained = duel_points([(store, t)], descriptor)
+    raw2d = explained is None
     timings["projection"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -196,8 +213,8 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
         "ratings": {**{str(int(i)): float(v) for i, v in zip(t.red_ids, r_elo, strict=True)},
                     **{str(int(i)): float(v) for i, v in zip(t.blue_ids, b_elo, strict=True)}},
         # explained variance of the one PCA, or of each side's (per-side descriptors)
-        "pca": None if raw2d else {"explained_variance_ratio": by_side(explained)["red"],
-                                   "explained_by_side": by_side(explained)},
+        "pca": None if raw2d else {"explained_variance_ratio": explained["red"],
+                                   "explained_by_side": explained},
         "per_side": descriptor.per_side,
         "grid": {"bin_size": bin_size} if raw2d else {"bins": bins},
         "duels": int(t.valid.size),

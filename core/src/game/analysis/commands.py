@@ -124,11 +124,14 @@ def lineage(directory, solution_id, as_json):
 @click.argument("directories", nargs=-1, required=True, type=click.Path(file_okay=False))
 @click.option("--top", default=10, show_default=True,
               help="Best solutions of each side of each run in the round-robin.")
+@click.option("--bins", default=100, show_default=True, help="PCA grid cells per axis.")
+@click.option("--bin-size", default=0.1, show_default=True,
+              help="Cell side for 2-D descriptors (binned on their raw values).")
 @click.option("--executor", default="serial", show_default=True)
 @click.option("--workers", type=click.IntRange(min=1))
 @click.option("--json", "as_json", is_flag=True, help="Print the comparison as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def compare(directories, top, executor, workers, as_json, quiet):
+def compare(directories, top, bins, bin_size, executor, workers, as_json, quiet):
     """Compare runs: round-robin Elo of their best solutions, Mann-Whitney U, coverage."""
     from .compare import compare as run_compare
 
@@ -137,7 +140,8 @@ def compare(directories, top, executor, workers, as_json, quiet):
     def go():
         with _reporter(quiet) as reporter:
             return run_compare(stores, list(directories), top=top, executor=executor,
-                               workers=workers, reporter=reporter)
+                               workers=workers, bins=bins, bin_size=bin_size,
+                               reporter=reporter)
 
     result = _guard(go)
     for s in stores:

@@ -20,12 +20,11 @@ from typing import Any
 import numpy as np
 
 from ..coevolution import Context, Reporter, make_executor
-from ..components import archive_dim
 from ..config import build
 from ..model import RED, digest
 from ..plugins import registry
 from ..store import RunStore
-from . import analyze, by_side, project, side_measures, side_parts
+from . import analyze, by_side, duel_points, side_measures
 from .elo import elo_ratings
 from .tournament import AnalysisError, load, run_config, scores, sides
 
@@ -39,7 +38,8 @@ def variant_of(config: dict[str, Any]) -> tuple[str, dict[str, Any]]:
 
 
 def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor: str = "serial",
-            workers: int | None = None, bins: int = 100, reporter: Reporter | None = None
+            workers: int | None = None, bins: int = 100, bin_size: float = 0.1,
+            reporter: Reporter | None = None
             ) -> dict[str, Any]:
     """Compare runs; returns JSON-compatible results (see the module docstring)."""
     from scipy.stats import mannwhitneyu
@@ -125,18 +125,13 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
                       "u": float(res.statistic), "p": float(res.pvalue),
                       "p_bonferroni": float(min(1.0, res.pvalue * n_tests))})
 
-    raw2d = archive_dim(comps.descriptor) == 2
-    if raw2d:
-        raise AnalysisError("compare's coverage table needs a PCA of high-dimensional "
-                            "behaviours; for 2-D descriptors compare the runs' `game analyze`")
-    # one joint PCA over every run (per side for a per-side descriptor)
-    projected = {key: project(list(zip(stores, tournaments, strict=True)), part=part)
-                 for key, part in side_parts(comps.descriptor).items()}
+    # one joint PCA over every run (per side for a per-side descriptor), or raw 2-D points
+    points, explained = duel_points(list(zip(stores, tournaments, strict=True)),
+                                    comps.descriptor)
     table = []
     for k, t in enumerate(tournaments):
         sc = scores(t, domain)
-        pts = by_side({key: points[k] for key, (points, _) in projected.items()})
-        m = side_measures(t, sc, pts, False, bins, 0.1)
+        m = side_measures(t, sc, by_side(points[k]), explained is None, bins, bin_size)
         row = {"run": names[k], "variant": variants[variant_of(stores[k].meta("config"))[0]][
             "label"], "elo_mean": float(np.mean(per_run[k])),
             "elo_median": float(np.median(per_run[k]))}
@@ -152,6 +147,6 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
             "runs"]]} for k in keys],
         "mann_whitney": tests,
         "table": table,
-        "pca": {"explained_variance_ratio": by_side(
-            {key: proj.explained_variance_ratio for key, (_, proj) in projected.items()})["red"]},
+        "pca": None if explained is None else {"explained_variance_ratio": explained["red"]},
+        "grid": {"bins": bins} if explained is not None else {"bin_size": bin_size},
     }
