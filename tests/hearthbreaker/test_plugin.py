@@ -108,13 +108,19 @@ def test_the_me_baseline_plays_against_the_starting_deck(hearthbreaker, tmp_path
         assert space.from_json(genome) == starting_deck("warlock")
     finally:
         store.close()
-    result = invoke(hb_cli, "vs-starting", str(tmp_path / "me"), "--json")
+    result = invoke(hb_cli, "vs-starting", str(tmp_path / "me"), "--json", "--workers", "2")
     data = json.loads(result.output)
     assert data["generation"] == 1 and data["side"] == "red" and data["invalid"] == 0
     assert data["opponent"] == "warlock starting deck" and data["elites"] >= 1
     assert -30 <= data["max"] <= 30
-    text = invoke(hb_cli, "vs-starting", str(tmp_path / "me")).output
+    # two worker processes score exactly what one process does
+    serial = json.loads(invoke(hb_cli, "vs-starting", str(tmp_path / "me"), "--json",
+                               "--executor", "serial").output)
+    assert serial == data
+    text = invoke(hb_cli, "vs-starting", str(tmp_path / "me"), "--executor", "serial").output
     assert "red (warrior) elites against the warlock starting deck, 4 duels each" in text
+    bad = CliRunner().invoke(hb_cli, ["vs-starting", str(tmp_path / "me"), "--executor", "ray"])
+    assert bad.exit_code == 2 and bad.output.startswith("Error: unknown executor 'ray'")
 
 
 def test_vs_starting_refuses_what_it_cannot_score(hearthbreaker, tmp_path):

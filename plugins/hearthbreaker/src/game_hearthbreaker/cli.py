@@ -52,10 +52,16 @@ def _open(directory: str):
 @click.option("--generation", type=int, help="Whose elites (default: the last generation).")
 @click.option("--top", type=int, default=50, show_default=True,
               help="Also report the mean of the best TOP elites.")
+@click.option("--executor", default="process", show_default=True,
+              help="How the duels are played: serial, process, or a plugin's.")
+@click.option("--workers", type=click.IntRange(min=1),
+              help="Worker processes (default: one per core).")
 @click.option("--json", "as_json", is_flag=True, help="Print every elite's score as JSON.")
-def vs_starting(directory, generation, top, as_json) -> None:
+def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
     """Score a run's elites against the opponent class's starting deck (the paper's Fig.)."""
+    from game.executors import EvaluationJob
     from game.model import BLUE, RED, Matchup
+    from game.plugins import PluginError, registry
 
     from .decks import starting_deck
 
@@ -80,7 +86,15 @@ def vs_starting(directory, generation, top, as_json) -> None:
         seed = rep.config.duel_seed
         matchups = [Matchup(genomes[i], start, seed) if side == RED
                     else Matchup(start, genomes[i], seed) for i in ids]
-        outcomes = evaluator.evaluate(matchups)
+        try:
+            factory = registry().get("executors", executor).factory
+        except PluginError as exc:
+            _fail(str(exc))
+        engine = factory(job=EvaluationJob(evaluator), workers=workers)
+        try:
+            outcomes = engine.map(matchups)
+        finally:
+            engine.close()
     finally:
         store.close()
     scores = {i: o.fitness(side) for i, o in zip(ids, outcomes, strict=True) if o.valid}
