@@ -43,17 +43,26 @@ def _guard(fn):
         fail(str(exc))
 
 
+def _grid_and_executor_options(command):
+    """The coverage grid and the executor options that analyze and compare share."""
+    for option in reversed((
+        click.option("--bins", default=100, show_default=True, help="PCA grid cells per axis."),
+        click.option("--bin-size", default=0.1, show_default=True,
+                     help="Cell side for 2-D descriptors (binned on their raw values)."),
+        click.option("--executor", default="serial", show_default=True),
+        click.option("--workers", type=click.IntRange(min=1)),
+    )):
+        command = option(command)
+    return command
+
+
 @click.command()
 @click.argument("directory", type=click.Path(file_okay=False))
 @click.option("--generations", help="Generations of both sides, e.g. 1-10 or 2,4,6 "
                                      "(default: every evolved generation).")
 @click.option("--robustness-seed", type=int,
               help="Also replay the tournament with this duel seed and report the change.")
-@click.option("--bins", default=100, show_default=True, help="PCA grid cells per axis.")
-@click.option("--bin-size", default=0.1, show_default=True,
-              help="Cell side for 2-D descriptors (binned on their raw values).")
-@click.option("--executor", default="serial", show_default=True)
-@click.option("--workers", type=click.IntRange(min=1))
+@_grid_and_executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the analysis as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def analyze(directory, generations, robustness_seed, bins, bin_size, executor, workers, as_json,
@@ -124,11 +133,7 @@ def lineage(directory, solution_id, as_json):
 @click.argument("directories", nargs=-1, required=True, type=click.Path(file_okay=False))
 @click.option("--top", default=10, show_default=True,
               help="Best solutions of each side of each run in the round-robin.")
-@click.option("--bins", default=100, show_default=True, help="PCA grid cells per axis.")
-@click.option("--bin-size", default=0.1, show_default=True,
-              help="Cell side for 2-D descriptors (binned on their raw values).")
-@click.option("--executor", default="serial", show_default=True)
-@click.option("--workers", type=click.IntRange(min=1))
+@_grid_and_executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the comparison as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def compare(directories, top, bins, bin_size, executor, workers, as_json, quiet):

@@ -19,24 +19,18 @@ from collections.abc import Sequence
 
 import numpy as np
 from game.components import Descriptor
+from game.descriptors import FeaturesDescriptor
 
 
-class Positions(Descriptor):
-    """All units' positions at the evaluator's probe steps, in map widths."""
+class Positions(FeaturesDescriptor):
+    """All units' positions at the evaluator's probe steps, in map widths.
 
-    metric = "euclidean"
-    needs = frozenset({"unit_positions"})
+    The evaluator's ``unit_positions`` feature as it is (the core's ``features`` descriptor with
+    that one name).
+    """
 
-    def bind(self, evaluator, renderer) -> None:
-        """The dimension is the evaluator's ``unit_positions`` length."""
-        self.dim = int(evaluator.features["unit_positions"])
-
-    def describe(self, outcomes: Sequence, frames: np.ndarray | None) -> np.ndarray:
-        """``(batch, dim)`` float32 positions."""
-        if not outcomes:
-            return np.zeros((0, self.dim), np.float32)
-        return np.stack([np.asarray(o.features["unit_positions"], dtype=np.float32)
-                         for o in outcomes])
+    def __init__(self):
+        super().__init__(names="unit_positions")
 
 
 class Handcrafted(Descriptor):

@@ -25,27 +25,21 @@ from collections.abc import Sequence
 
 import numpy as np
 from game.components import Descriptor
+from game.descriptors import FeaturesDescriptor
 
 #: divisors of velocity (voxels/s), height (voxels) and bounce (voxels)
 SCALES = {"velocity": 1.0, "height": 2.0, "bounce": 0.2}
 
 
-class Positions(Descriptor):
-    """Voxel-centre positions of both robots at the evaluator's probe timesteps."""
+class Positions(FeaturesDescriptor):
+    """Voxel-centre positions of both robots at the evaluator's probe timesteps.
 
-    metric = "euclidean"
-    needs = frozenset({"voxel_positions"})
+    The evaluator's ``voxel_positions`` feature as it is (the core's ``features`` descriptor with
+    that one name).
+    """
 
-    def bind(self, evaluator, renderer) -> None:
-        """The dimension is the evaluator's ``voxel_positions`` length."""
-        self.dim = int(evaluator.features["voxel_positions"])
-
-    def describe(self, outcomes: Sequence, frames: np.ndarray | None) -> np.ndarray:
-        """``(batch, dim)`` float32 positions in voxels."""
-        if not outcomes:
-            return np.zeros((0, self.dim), np.float32)
-        return np.stack([np.asarray(o.features["voxel_positions"], dtype=np.float32)
-                         for o in outcomes])
+    def __init__(self):
+        super().__init__(names="voxel_positions")
 
 
 class Handcrafted(Descriptor):
