@@ -176,12 +176,17 @@ def archive_dim(descriptor: Descriptor) -> int:
     return descriptor.dim // 2 if descriptor.per_side else descriptor.dim
 
 
+def side_part(descriptor: Descriptor, side: Side) -> slice:
+    """The columns of a duel behaviour that ``side``'s archives hold (all unless ``per_side``)."""
+    if not descriptor.per_side:
+        return slice(None)
+    half = descriptor.dim // 2
+    return slice(0, half) if side == "red" else slice(half, descriptor.dim)
+
+
 def side_behaviours(descriptor: Descriptor, behaviours: np.ndarray, side: Side) -> np.ndarray:
     """The part of duel behaviours ``(n, dim)`` that ``side``'s archives hold."""
-    if not descriptor.per_side:
-        return behaviours
-    half = descriptor.dim // 2
-    return behaviours[:, :half] if side == "red" else behaviours[:, half:]
+    return behaviours[:, side_part(descriptor, side)]
 
 
 def frame_timesteps(n_steps: int, n_frames: int) -> list[int]:

@@ -56,10 +56,11 @@ def _per_gen(gens: dict[int, np.ndarray], values: np.ndarray) -> dict[str, float
 def side_parts(descriptor: Any) -> dict[str, slice]:
     """The parts of a duel's behaviour analysed apart: each side's half for a per-side
     descriptor (keys ``red``, ``blue``), else the whole behaviour (key ``both``)."""
+    from ..components import side_part
+
     if not descriptor.per_side:
         return {"both": slice(None)}
-    half = descriptor.dim // 2
-    return {"red": slice(0, half), "blue": slice(half, descriptor.dim)}
+    return {side: side_part(descriptor, side) for side in ("red", "blue")}
 
 
 def by_side(parts: dict[str, Any]) -> dict[str, Any]:
