@@ -171,7 +171,7 @@ class Battle(Evaluator):
 
     def play_raw(self, pairs, seeds, positions=None):
         """Run the compiled battle on ``pairs`` of trees: ``(positions (B, steps, N, 2),
-        health (B, steps, N), actions (B, 2, 7), start (B, N, 2))`` as numpy arrays.
+        health (B, steps, N), actions (B, N, 7) per unit, start (B, N, 2))`` as numpy arrays.
 
         ``positions`` (``(B, N, 2)``) replaces the seeded start (tests place units by hand).
         The batch is padded to a size of ``pad_sizes``; at most ``batch`` pairs.
