@@ -155,6 +155,10 @@ class Descriptor:
             hold all of it. True: the behaviour is Red's part then Blue's part, ``dim // 2``
             each (e.g. each deck's mana curve), and a side's archives hold only its own part
             (:func:`side_behaviours`); run stores keep the whole behaviour of tournament duels.
+            This is an opt-in departure from DESIGN.md ("a duel's behaviour is shared by both
+            sides"): some of the paper's descriptors describe one side's genome, not the duel
+            (hearthbreaker's mana curve of a deck); shared, the opponent's half would take part
+            in each side's task clustering and in the CVT centroids. The default keeps DESIGN.
     """
 
     dim: int = 0
