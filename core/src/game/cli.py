@@ -16,12 +16,13 @@ from typing import Any
 import click
 
 from . import __version__
-from .components import IncompatibleComponents
-from .config import KIND, ConfigError, RunConfig, build, load_file, parse_sets, resolve
-from .plugins import PluginError, plugin_manager, registry
-from .store import RunStore, StoreError
+from .config import KIND, RunConfig, build, load_file, parse_sets, resolve
+from .errors import GameError, PluginError, StoreError, one_line
+from .plugins import plugin_manager, registry
+from .store import RunStore
 
-USER_ERRORS = (ConfigError, PluginError, StoreError, IncompatibleComponents)
+#: the errors a user can cause: each ends in one ``Error:`` line (see :mod:`game.errors`)
+USER_ERRORS = (GameError,)
 
 
 def fail(message: str) -> None:
@@ -30,7 +31,30 @@ def fail(message: str) -> None:
     raise SystemExit(2)
 
 
-@click.group()
+class GameGroup(click.Group):
+    """The ``game`` group: a :class:`~game.errors.GameError` raised by any command (a
+    plugin's included) ends in one ``Error:`` line and its exit code, and so do an
+    ``sqlite3.Error`` or ``OSError`` that no command turned into a better message."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        import sqlite3
+
+        try:
+            return super().invoke(ctx)
+        except GameError as exc:
+            click.echo(f"Error: {one_line(exc)}", err=True)
+            ctx.exit(exc.exit_code)
+        except sqlite3.Error as exc:
+            click.echo(f"Error: the run store could not be read or written ({one_line(exc)})",
+                       err=True)
+            ctx.exit(2)
+        except OSError as exc:
+            where = f"{exc.filename}: " if exc.filename else ""
+            click.echo(f"Error: {where}{exc.strerror or one_line(exc)}", err=True)
+            ctx.exit(2)
+
+
+@click.group(cls=GameGroup)
 @click.version_option(__version__, prog_name="game")
 def cli() -> None:
     """GAME: Generational Adversarial MAP-Elites, adversarial coevolutionary quality-diversity."""

@@ -31,6 +31,7 @@ import attrs
 import numpy as np
 
 from .config import Components, ConfigError, RunConfig, build
+from .errors import RunError  # noqa: F401 (re-exported)
 from .executors import EvaluationJob
 from .model import BLUE, RED, Matchup, Outcome, Side, canonical_json, digest, other, to_jsonable
 from .plugins import registry
@@ -40,9 +41,6 @@ from .store import RunStore, blob
 #: Features longer than this (numbers per feature) are not stored with tournament duels.
 MAX_STORED_FEATURE = 256
 
-
-class RunError(RuntimeError):
-    """A run that cannot go on (e.g. a generation without elites); the message is one line."""
 
 
 class Reporter:

@@ -25,11 +25,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .errors import IncompatibleComponents  # noqa: F401 (re-exported)
 from .model import Matchup, Outcome, Side
-
-
-class IncompatibleComponents(ValueError):
-    """Raised when the chosen components of a run do not fit together."""
 
 
 class SearchSpace:

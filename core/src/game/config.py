@@ -21,6 +21,7 @@ from typing import Any
 import attrs
 
 from .components import check_compatible, frame_timesteps
+from .errors import ConfigError  # noqa: F401 (re-exported)
 from .model import BLUE
 from .plugins import PluginError, registry
 
@@ -64,9 +65,6 @@ PRESETS: dict[str, dict[str, Any]] = {
 POSITIVE = ("n_gen", "n_task", "n_cell", "batch_size", "checkpoint_every")
 NON_NEGATIVE = ("budget", "n_init")
 
-
-class ConfigError(ValueError):
-    """A configuration problem the user can fix; the message is one line."""
 
 
 @attrs.frozen

@@ -38,6 +38,7 @@ import attrs
 import pluggy
 
 from . import __version__, hookspecs
+from .errors import PluginError, UnknownComponent  # noqa: F401 (re-exported)
 
 ENTRY_POINT_GROUP = "game.plugins"
 DEFAULT_PLUGINS = ("game.builtins",)
@@ -64,12 +65,6 @@ SINGULAR = {
 }
 
 
-class PluginError(Exception):
-    """A plugin or component problem the user can fix; the message is one line."""
-
-
-class UnknownComponent(PluginError):
-    """A component name that no loaded plugin registered."""
 
 
 @attrs.frozen

@@ -32,6 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from .errors import StoreError  # noqa: F401 (re-exported)
+
 SCHEMA_VERSION = 1
 FILENAME = "run.sqlite"
 
@@ -73,9 +75,6 @@ CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, generation INTEGER, message TEXT NOT NULL);
 """
 
-
-class StoreError(Exception):
-    """A run directory that cannot be used as asked; the message is one line."""
 
 
 def blob(array: np.ndarray) -> bytes:

@@ -25,6 +25,7 @@ import attrs
 import numpy as np
 
 from ..config import KIND, ConfigError, RunConfig, resolve
+from ..errors import ReplayError  # noqa: F401 (re-exported)
 from ..model import BLUE, RED, Matchup, Outcome, Side
 from ..plugins import registry
 from ..store import RunStore
@@ -32,9 +33,6 @@ from ..store import RunStore
 VIDEO_EXTENSIONS = (".gif", ".mp4")
 EXTRA_HINT = "install the report extra: pip install 'game-core[report]'"
 
-
-class ReplayError(ValueError):
-    """A duel that cannot be replayed or written as asked; the message is one line."""
 
 
 @attrs.define

@@ -37,6 +37,7 @@ import numpy as np
 
 from .. import __version__
 from ..components import frame_timesteps
+from ..errors import ReportError  # noqa: F401 (re-exported)
 from ..model import BLUE, RED
 from ..store import RunStore
 from .replay import EXTRA_HINT, Replayer, ReplayError, upscale, write_video
@@ -48,9 +49,6 @@ GIF_SECONDS = 3.0  # a duel's GIF lasts about this long
 LINE_ROWS = 24  # rows of the lineage table before the middle is elided
 ARCHIVE_BINS = 20
 
-
-class ReportError(ValueError):
-    """A report that cannot be written as asked; the message is one line."""
 
 
 def page_path(store: RunStore, out: str | Path | None) -> Path:

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..coevolution import Context, Reporter, _features_json, make_executor
 from ..config import RunConfig, build, resolve
+from ..errors import AnalysisError  # noqa: F401 (re-exported)
 from ..model import RED
 from ..store import RunStore, blob, unblob
 
@@ -31,9 +32,6 @@ CREATE TABLE IF NOT EXISTS analysis_duels (
     PRIMARY KEY (tag, red_id, blue_id));
 """
 
-
-class AnalysisError(ValueError):
-    """Bad input to an analysis (no such generation, solution...); the message is one line."""
 
 
 @attrs.frozen
