@@ -141,19 +141,29 @@ class Battle(Evaluator):
         """(tree, None) or (None, reason) for a red or blue phenotype (a tree or its text)."""
         if isinstance(genome, str):
             try:
-                return T.parse(genome), None
+                genome = T.parse(genome)
             except T.TreeError as exc:
                 return None, str(exc)
+        else:
+            try:
+                if genome in self._programs:  # compiled before: valid
+                    return genome, None
+            except TypeError:  # unhashable: not a tree
+                return None, f"not a tree: {type(genome).__name__}"
+            except RecursionError:
+                return None, f"the tree is nested more than {T.MAX_DEPTH} levels deep"
+            reason = T.invalid_reason(genome)
+            if reason:
+                return None, reason
         try:
-            if genome in self._programs:  # compiled before: valid
-                return genome, None
-        except TypeError:  # unhashable: not a tree
-            return None, f"not a tree: {type(genome).__name__}"
-        reason = T.invalid_reason(genome)
-        return (None, reason) if reason else (genome, None)
+            self._program(genome)  # compiled here, so that a tree that cannot be fails alone
+        except (T.TreeError, RecursionError, ValueError, TypeError, IndexError) as exc:
+            return None, str(exc) or type(exc).__name__
+        return genome, None
 
     def evaluate(self, matchups: Sequence[Matchup]) -> list[Outcome]:
-        """One outcome per matchup, in order; invalid (never raised) for a bad tree."""
+        """One outcome per matchup, in order; invalid (never raised) for a bad tree: only that
+        duel's outcome, the rest of the batch is played."""
         outcomes: list[Outcome | None] = [None] * len(matchups)
         todo = []
         for i, m in enumerate(matchups):

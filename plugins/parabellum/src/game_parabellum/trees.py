@@ -39,12 +39,16 @@ position of the side, ``t0`` ``t1`` ``t2``):
 ==================================================  ==============================================
 
 Validity (when an action "succeeds") is defined in :mod:`game_parabellum.battle`. A tree has at
-most :data:`MAX_LEAVES` (100, the paper's limit) leaves; its ``size`` is its number of nodes.
+most :data:`MAX_LEAVES` (100, the paper's limit) leaves and is nested at most :data:`MAX_DEPTH`
+(100) levels deep (a lone leaf has depth 0); its ``size`` is its number of nodes. Parsing,
+printing, walking and validating are iterative, so a deeply nested text or tuple is refused
+with a :class:`TreeError` (or an invalid reason), never a ``RecursionError``.
 """
 
 from __future__ import annotations
 
 import re
+import reprlib
 from collections.abc import Iterator
 from typing import Any
 
@@ -79,6 +83,8 @@ CONDITIONS: dict[str, tuple[tuple[str, ...], ...]] = {
 LEAVES = {"A": ACTIONS, "C": CONDITIONS}
 COMPOSITES = ("S", "F")
 MAX_LEAVES = 100
+#: the deepest nesting of a valid tree (composites inside composites; a lone leaf has depth 0)
+MAX_DEPTH = 100
 
 Tree = tuple  # ("S"|"F", children) or ("A"|"C", params)
 
@@ -108,7 +114,7 @@ def parse(text: str) -> Tree:
         pos = m.end()
     if not tokens:
         raise TreeError("empty tree text")
-    tree, i = _parse_node(tokens, 0, text)
+    tree, i = _parse_node(tokens, 0)
     if i != len(tokens):
         raise TreeError(f"bad tree at character {tokens[i][0]}: text after the root node")
     reason = invalid_reason(tree)
@@ -117,7 +123,7 @@ def parse(text: str) -> Tree:
     return tree
 
 
-def _expect(tokens, i, want, text):
+def _expect(tokens, i, want):
     if i >= len(tokens):
         raise TreeError(f"bad tree: text ends where {want!r} was expected")
     if tokens[i][1] != want:
@@ -126,42 +132,67 @@ def _expect(tokens, i, want, text):
     return i + 1
 
 
-def _parse_node(tokens, i, text) -> tuple[Tree, int]:
-    if i >= len(tokens):
-        raise TreeError("bad tree: text ends where a node was expected")
-    at, kind = tokens[i]
-    if kind not in ("S", "F", "A", "C"):
-        raise TreeError(f"bad tree at character {at}: expected a node S(, F(, A( or C(, "
-                        f"got {kind!r}")
-    i = _expect(tokens, i + 1, "(", text)
-    if kind in COMPOSITES:
-        children = []
-        while True:
-            child, i = _parse_node(tokens, i, text)
-            children.append(child)
+def _parse_node(tokens, i) -> tuple[Tree, int]:
+    """The node starting at token ``i`` and the index after it (iterative: an explicit stack
+    of the open composites, at most :data:`MAX_DEPTH` of them)."""
+    stack: list[tuple[str, list[Tree]]] = []  # open composites: (kind, children so far)
+    while True:
+        if i >= len(tokens):
+            raise TreeError("bad tree: text ends where a node was expected")
+        at, kind = tokens[i]
+        if kind not in ("S", "F", "A", "C"):
+            raise TreeError(f"bad tree at character {at}: expected a node S(, F(, A( or C(, "
+                            f"got {kind!r}")
+        i = _expect(tokens, i + 1, "(")
+        if kind in COMPOSITES:
+            if len(stack) >= MAX_DEPTH:
+                raise TreeError(f"bad tree at character {at}: nested more than {MAX_DEPTH} "
+                                "levels deep")
+            stack.append((kind, []))
+            continue  # its first child
+        words = []
+        while i < len(tokens) and tokens[i][1] not in "(),":
+            words.append(tokens[i][1])
+            i += 1
+        i = _expect(tokens, i, ")")
+        node: Tree = (kind, tuple(words))
+        reason = _leaf_reason(node)
+        if reason:
+            raise TreeError(f"bad tree at character {at}: {reason}")
+        while True:  # close the composites this node ends
+            if not stack:
+                return node, i
+            stack[-1][1].append(node)
             if i < len(tokens) and tokens[i][1] == ",":
                 i += 1
-                continue
-            i = _expect(tokens, i, ")", text)
-            return (kind, tuple(children)), i
-    words = []
-    while i < len(tokens) and tokens[i][1] not in "(),":
-        words.append(tokens[i][1])
-        i += 1
-    i = _expect(tokens, i, ")", text)
-    leaf = (kind, tuple(words))
-    reason = _leaf_reason(leaf)
-    if reason:
-        raise TreeError(f"bad tree at character {at}: {reason}")
-    return leaf, i
+                break  # the next sibling
+            i = _expect(tokens, i, ")")
+            parent, children = stack.pop()
+            node = (parent, tuple(children))
 
 
 def unparse(tree: Tree) -> str:
-    """The text form of ``tree``."""
-    kind, body = tree
-    if kind in COMPOSITES:
-        return f"{kind}({', '.join(unparse(c) for c in body)})"
-    return f"{kind}({' '.join(body)})"
+    """The text form of ``tree`` (iterative: any depth)."""
+    out: list[str] = []
+    stack: list[Any] = [tree]  # nodes still to print, and the literal text between them
+    while stack:
+        item = stack.pop()
+        if isinstance(item, str):
+            out.append(item)
+            continue
+        kind, body = item
+        if kind in COMPOSITES:
+            out.append(f"{kind}(")
+            parts: list[Any] = []
+            for j, child in enumerate(body):
+                if j:
+                    parts.append(", ")
+                parts.append(child)
+            parts.append(")")
+            stack.extend(reversed(parts))
+        else:
+            out.append(f"{kind}({' '.join(body)})")
+    return "".join(out)
 
 
 # -- structure ---------------------------------------------------------------------------------
@@ -188,27 +219,41 @@ def _leaf_reason(leaf: Tree) -> str | None:
 def invalid_reason(tree: Any) -> str | None:
     """``None`` when ``tree`` is a valid behaviour tree, else a one-line reason."""
     n_leaves = 0
-    stack = [tree]
+    stack = [(tree, 0)]  # (node, its depth)
     while stack:
-        node = stack.pop()
+        node, level = stack.pop()
         if not (isinstance(node, tuple) and len(node) == 2 and node[0] in ("S", "F", "A", "C")
                 and isinstance(node[1], tuple)):
-            return f"not a tree node: {node!r:.60}"
+            return f"not a tree node: {_short(node)}"
         kind, body = node
         if kind in COMPOSITES:
             if not body:
                 return f"a {kind} node needs at least one child"
-            stack.extend(body)
+            if level >= MAX_DEPTH:
+                return f"the tree is nested more than {MAX_DEPTH} levels deep"
+            stack.extend((child, level + 1) for child in body)
         else:
             if not all(isinstance(p, str) for p in body):
-                return f"leaf qualifiers must be words: {body!r:.60}"
+                return f"leaf qualifiers must be words: {_short(body)}"
             reason = _leaf_reason(node)
             if reason:
                 return reason
             n_leaves += 1
+            if n_leaves > 100 * MAX_LEAVES:  # stop: shared subtrees can repeat exponentially
+                return f"the tree has more than {100 * MAX_LEAVES} leaves; at most " \
+                       f"{MAX_LEAVES} are allowed"
     if n_leaves > MAX_LEAVES:
         return f"the tree has {n_leaves} leaves; at most {MAX_LEAVES} are allowed"
     return None
+
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxstring, _REPR.maxother = 3, 40, 40
+
+
+def _short(value: Any) -> str:
+    """A short repr of ``value`` (at most 60 characters, a few levels: safe on any depth)."""
+    return _REPR.repr(value)[:60]
 
 
 def leaves(tree: Tree) -> list[Tree]:
@@ -230,11 +275,19 @@ def n_nodes(tree: Tree) -> int:
 
 
 def walk(tree: Tree, path: tuple[int, ...] = ()) -> Iterator[tuple[tuple[int, ...], Tree]]:
-    """``(path, node)`` for every node in preorder; a path is the child indices from the root."""
-    yield path, tree
-    if tree[0] in COMPOSITES:
-        for i, child in enumerate(tree[1]):
-            yield from walk(child, (*path, i))
+    """``(path, node)`` for every node in preorder; a path is the child indices from the root
+    (iterative: any depth)."""
+    stack = [(path, tree)]
+    while stack:
+        here, node = stack.pop()
+        yield here, node
+        if node[0] in COMPOSITES:
+            stack.extend(((*here, i), child) for i, child in reversed(list(enumerate(node[1]))))
+
+
+def depth(tree: Tree) -> int:
+    """How deep ``tree`` is nested: 0 for a lone leaf, 1 for a composite of leaves, ..."""
+    return max(len(path) for path, _ in walk(tree))
 
 
 def get(tree: Tree, path: tuple[int, ...]) -> Tree:

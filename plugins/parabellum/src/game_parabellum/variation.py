@@ -15,7 +15,8 @@ drawn with the paper's probabilities (:data:`OPERATORS`):
 - ``crossover`` (30 %): copy a random subtree of the second parent to a random place of the
   first (as ``add`` places a node).
 
-A child with more than :data:`~game_parabellum.trees.MAX_LEAVES` leaves is re-drawn (up to 100
+A child with more than :data:`~game_parabellum.trees.MAX_LEAVES` leaves, or nested deeper than
+:data:`~game_parabellum.trees.MAX_DEPTH`, is re-drawn (up to 100
 times, then the first parent is returned unchanged). ``size`` is the number of nodes.
 """
 
@@ -158,12 +159,13 @@ class Mutation(Variation):
 
     def vary(self, parents: Sequence[T.Tree], rng: np.random.Generator, side,
              space) -> T.Tree:
-        """A child of ``parents[0]`` (and ``parents[1]`` for crossover), at most 100 leaves."""
+        """A child of ``parents[0]`` (and ``parents[1]`` for crossover), at most 100 leaves and
+        100 levels deep."""
         first = parents[0]
         second = parents[1] if len(parents) > 1 else parents[0]
         for _ in range(100):
             op = self.names[int(rng.choice(len(self.names), p=self.p))]
             child = _FUNCTIONS[op](first, second, rng)
-            if len(T.leaves(child)) <= T.MAX_LEAVES:
+            if len(T.leaves(child)) <= T.MAX_LEAVES and T.depth(child) <= T.MAX_DEPTH:
                 return child
         return first
