@@ -3,10 +3,8 @@ deck codes in and out."""
 
 from __future__ import annotations
 
-import json
-import sys
-
 import click
+from game.cliutil import SOLUTION_ID, json_text
 
 
 def _fail(message: str) -> None:
@@ -36,21 +34,30 @@ def cards(markdown) -> None:
 
 
 def _open(directory: str):
+    """The run's store and replayer; one ``Error:`` line when it is not a hearthbreaker run."""
     from game.analysis.replay import Replayer
     from game.config import ConfigError
     from game.store import RunStore, StoreError
 
+    store = None
     try:
         store = RunStore.open(directory)
-        return store, Replayer.from_store(store)
+        rep = Replayer.from_store(store)
     except (StoreError, ConfigError) as exc:
+        if store is not None:
+            store.close()
         _fail(str(exc))
+    if rep.config.plugin != "hearthbreaker":
+        store.close()
+        _fail(f"{directory} is a {rep.config.plugin} run, not a hearthbreaker run")
+    return store, rep
 
 
 @hearthbreaker.command("vs-starting")
 @click.argument("directory", type=click.Path(file_okay=False))
-@click.option("--generation", type=int, help="Whose elites (default: the last generation).")
-@click.option("--top", type=int, default=50, show_default=True,
+@click.option("--generation", type=click.IntRange(min=0),
+              help="Whose elites (default: the last generation).")
+@click.option("--top", type=click.IntRange(min=1), default=50, show_default=True,
               help="Also report the mean of the best TOP elites.")
 @click.option("--executor", default="process", show_default=True,
               help="How the duels are played: serial, process, or a plugin's.")
@@ -67,8 +74,6 @@ def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
 
     store, rep = _open(directory)
     try:
-        if rep.config.plugin != "hearthbreaker":
-            _fail(f"{directory} is a {rep.config.plugin} run, not a hearthbreaker run")
         rows = {r["generation"]: r for r in store.generation_rows()}
         with_elites = [g for g in sorted(rows) if store.elites(g)]
         if not with_elites:
@@ -106,9 +111,7 @@ def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
                "max": best[0] if best else None,
                f"top{top}_mean": sum(best[:top]) / len(best[:top]) if best else None}
     if as_json:
-        json.dump({**summary, "scores": {str(k): v for k, v in scores.items()}}, sys.stdout,
-                  indent=2)
-        click.echo()
+        click.echo(json_text({**summary, "scores": {str(k): v for k, v in scores.items()}}))
         return
     click.echo(f"generation {gen}: {len(ids)} {side} ({space.classes[side]}) elites against "
                f"the {space.classes[opponent]} starting deck, {evaluator.n_duels} duels each")
@@ -121,18 +124,25 @@ def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
 
 @hearthbreaker.command()
 @click.argument("directory", type=click.Path(file_okay=False))
-@click.argument("solution_id", type=int)
+@click.argument("solution_id", type=SOLUTION_ID)
 def deck(directory, solution_id) -> None:
     """Print a stored deck's cards and its Hearthstone deck code."""
     from .cards import pool
-    from .decks import to_code
+    from .decks import deck_problem, to_code
 
     store, rep = _open(directory)
     try:
         row = store.solution(solution_id)
         if row is None:
             _fail(f"no solution {solution_id} in the run at {directory}")
-        genome = rep.search_space.from_json(row["genome"])
+        try:
+            genome = rep.search_space.from_json(row["genome"])
+        except (KeyError, TypeError, ValueError) as exc:
+            _fail(f"solution {solution_id} of the run at {directory} is not a deck: {exc!r:.80}")
+        problem = deck_problem(genome)
+        if problem:
+            _fail(f"solution {solution_id} of the run at {directory} is not a valid deck: "
+                  f"{problem}")
     finally:
         store.close()
     _print_deck(genome, pool())
@@ -162,6 +172,6 @@ def decode(code, as_json) -> None:
     except DeckCodeError as exc:
         _fail(str(exc))
     if as_json:
-        click.echo(json.dumps({"class": genome.hero, "cards": list(genome.cards)}))
+        click.echo(json_text({"class": genome.hero, "cards": list(genome.cards)}, indent=None))
     else:
         _print_deck(genome, pool())

@@ -148,6 +148,12 @@ def from_code(code: str, p: Pool | None = None) -> Deck:
         cards, heroes, _format, _side = parse_deckstring(code.strip())
     except Exception as exc:  # the parser raises bare ValueErrors, IndexErrors, ...
         raise DeckCodeError(f"not a Hearthstone deck code: {exc}") from None
+    # bound the counts before anything is allocated: a code may claim any number of copies
+    total = sum(n for _, n in cards)
+    if total > DECK_SIZE or len(heroes) > 1:
+        what = f"{total} cards" if total > DECK_SIZE else f"{len(heroes)} heroes"
+        raise DeckCodeError(f"the deck code lists {what}; a deck holds {DECK_SIZE} cards and "
+                            "one hero")
     by_hero = {v["dbf"]: cls for cls, v in p.heroes.items()}
     hero = by_hero.get(heroes[0]) if heroes else None
     ids = []

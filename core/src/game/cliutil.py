@@ -1,0 +1,64 @@
+"""Helpers every command line of GAME (the core's and the plugins') shares: strict JSON
+output and option types that refuse what would silently give a wrong answer.
+
+- :func:`json_text`: the one way a command prints JSON. Output is strict JSON (RFC 8259):
+  a non-finite float (NaN, infinity, numpy's too) becomes ``null``, never the ``NaN`` or
+  ``Infinity`` that Python's :mod:`json` writes by default and strict parsers refuse.
+- :class:`FiniteRange`: ``click.FloatRange`` that also refuses ``nan`` (which compares false
+  with every bound, so ``FloatRange`` lets it through) and infinities; :data:`SOLUTION_ID`
+  and :data:`MAX_INT`: ids and seeds the run store can hold.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import click
+
+#: the largest id or seed an option takes (a signed 64-bit integer, as the run store keeps it)
+MAX_INT = 2**63 - 1
+#: a solution id, as ``type=`` of a click argument or option
+SOLUTION_ID = click.IntRange(0, MAX_INT)
+
+
+def finite(data: Any) -> Any:
+    """``data`` with every non-finite float (Python's or numpy's) replaced by None, numpy
+    scalars and arrays turned into Python numbers and lists."""
+    if isinstance(data, dict):
+        return {k: finite(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [finite(v) for v in data]
+    if isinstance(data, bool) or data is None or isinstance(data, (str, int)):
+        return data
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    try:  # numpy scalars and arrays, without importing numpy here
+        import numpy as np
+    except ImportError:  # pragma: no cover - numpy is a dependency of the core
+        return data
+    if isinstance(data, np.ndarray):
+        return finite(data.tolist())
+    if isinstance(data, np.generic):
+        return finite(data.item())
+    return data
+
+
+def json_text(data: Any, indent: int | None = 2) -> str:
+    """``data`` as strict JSON text: non-finite floats are ``null`` (see :func:`finite`)."""
+    return json.dumps(finite(data), indent=indent, allow_nan=False)
+
+
+class FiniteRange(click.FloatRange):
+    """A float in a range (as :class:`click.FloatRange`), and finite: ``nan`` and ``inf``
+    are refused with click's one line."""
+
+    name = "float range"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None):
+        number = click.FLOAT.convert(value, param, ctx) if not isinstance(value, float) \
+            else value
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number.", param, ctx)
+        return super().convert(number, param, ctx)
