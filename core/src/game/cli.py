@@ -205,7 +205,7 @@ def show(directory, as_json) -> None:
     from .summary import summarise
 
     try:
-        store = RunStore.open(directory)
+        store = RunStore.open(directory, mode="read")
     except StoreError as exc:
         fail(str(exc))
     try:

@@ -18,24 +18,51 @@ from it reproduces the uninterrupted run exactly.
 Departure from DESIGN.md section 5: candidates that entered no archive are not stored unless
 ``store_all`` is set, because they cannot be ancestors of anything and would dominate the file
 (100,000 per generation at paper scale). Their ids are still allocated, so ids stay identical.
+
+Safety (a store is data that people exchange, and runs are long):
+
+- No pickle: checkpoints are JSON (:func:`dump_state`, exact for the generator's big
+  integers). A store that holds a pickled checkpoint (schema 1) is refused, never unpickled.
+  The schema version is checked on every open; a newer or unknown one is refused.
+- One writer per run directory: a writer (``game run``, ``game analyze``) holds an exclusive
+  ``flock`` on ``DIR/run.lock`` (its PID and command written in it) for its lifetime; a second
+  writer is refused naming that PID. ``next_id`` never decreases and a checkpoint older than
+  the stored one is refused, so even a writer that bypassed the lock cannot move a run back.
+- Readers (``mode="read"``) open with ``mode=ro`` (or ``immutable=1`` when no writer is active
+  and the store has no ``-wal`` file, holding a shared lock so that no writer starts
+  meanwhile): they never write, never set the journal mode and never create files beside the
+  store.
+- Every SQLite, JSON or blob error met while reading or writing becomes one
+  :class:`StoreError` naming the file ("the store is damaged", "the disk is full", ...);
+  a failed write is rolled back, so the store stays resumable.
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import os
-import pickle
+import re
 import sqlite3
-from collections.abc import Iterable, Sequence
+import time
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 import numpy as np
 
 from .errors import StoreError  # noqa: F401 (re-exported)
 
-SCHEMA_VERSION = 1
+#: 2: checkpoints are JSON (1: pickled, refused since it could run code)
+SCHEMA_VERSION = 2
+#: schemas that can still be read (never resumed nor written)
+READABLE_SCHEMAS = (1, 2)
 FILENAME = "run.sqlite"
+LOCKNAME = "run.lock"
+#: how long a writer waits for read commands (``game show``...) that hold the shared lock
+READER_WAIT_S = 10.0
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -75,6 +102,11 @@ CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, generation INTEGER, message TEXT NOT NULL);
 """
 
+class _OldSchema(Exception):
+    """A store of an older schema, which can be read but not written."""
+
+
+TABLES = tuple(re.findall(r"CREATE TABLE IF NOT EXISTS (\w+)", SCHEMA))
 
 
 def blob(array: np.ndarray) -> bytes:
@@ -82,58 +114,464 @@ def blob(array: np.ndarray) -> bytes:
     return np.ascontiguousarray(array, dtype=np.float32).tobytes()
 
 
-def unblob(data: bytes) -> np.ndarray:
-    """A float32 blob back as a 1-D array."""
+def unblob(data: bytes, where: Any = "the run store") -> np.ndarray:
+    """A float32 blob back as a 1-D array; :class:`StoreError` for a blob that is none."""
+    if not isinstance(data, bytes | memoryview) or len(data) % 4:
+        size = len(data) if isinstance(data, bytes | str) else type(data).__name__
+        raise StoreError(f"{where}: the store is damaged (a behaviour holds {size} bytes, not "
+                         "float32 values); restore it from a copy or run again")
     return np.frombuffer(data, dtype=np.float32).copy()
 
 
-class RunStore:
-    """One run's SQLite store. Use :meth:`create` for a new run, :meth:`open` to read or resume."""
+# -- checkpoint state as JSON (exact) ------------------------------------------------------
 
-    def __init__(self, path: Path, conn: sqlite3.Connection):
+def _plain(value: Any) -> Any:
+    """``value`` as JSON data, exactly: big ints stay ints, arrays and tuples are tagged."""
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, np.ndarray):
+        return {"__ndarray__": value.dtype.str, "shape": list(value.shape),
+                "data": [_plain(v) for v in value.ravel().tolist()]}
+    if isinstance(value, tuple):
+        return {"__tuple__": [_plain(v) for v in value]}
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        if not all(isinstance(k, str) for k in value):
+            raise TypeError(f"checkpoint state keys must be strings: {list(value)[:5]}")
+        if "__ndarray__" in value or "__tuple__" in value:
+            raise TypeError("checkpoint state uses a reserved key (__ndarray__, __tuple__)")
+        return {k: _plain(v) for k, v in value.items()}
+    raise TypeError(f"checkpoint state holds a {type(value).__name__}, which has no exact JSON "
+                    "form")
+
+
+def _unplain(d: dict[str, Any]) -> Any:
+    if "__ndarray__" in d:
+        return np.array(d["data"], dtype=np.dtype(d["__ndarray__"])).reshape(d["shape"])
+    if "__tuple__" in d:
+        return tuple(d["__tuple__"])
+    return d
+
+
+def dump_state(state: dict[str, Any]) -> str:
+    """A checkpoint state (the generator state and counters) as JSON text, exactly."""
+    return json.dumps(_plain(state), sort_keys=True)
+
+
+def load_state(text: str) -> dict[str, Any]:
+    """The inverse of :func:`dump_state` (plain data only: nothing is executed)."""
+    return json.loads(text, object_hook=_unplain)
+
+
+# -- the lock: one writer per run directory --------------------------------------------------
+
+class _Lock:
+    """A ``flock`` on ``DIR/run.lock``, shared by every store of this process on that file."""
+
+    held: dict[str, _Lock] = {}
+
+    def __init__(self, key: str, fd: int, exclusive: bool):
+        self.key, self.fd, self.exclusive, self.count = key, fd, exclusive, 1
+
+    @classmethod
+    def writer(cls, directory: Path, command: str) -> _Lock:
+        """The exclusive lock of ``directory`` (waits a little for readers, then refuses)."""
+        path = directory / LOCKNAME
+        key = os.path.realpath(path)
+        lock = cls.held.get(key)
+        if lock is not None and lock.exclusive:  # this process writes it already
+            lock.count += 1
+            return lock
+        if lock is None:
+            try:
+                fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+            except OSError as exc:
+                raise StoreError(f"cannot write {directory}: {exc.strerror} ({path}); the run "
+                                 "directory must be writable") from None
+        else:
+            fd = lock.fd
+        deadline = time.monotonic() + READER_WAIT_S
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                pass
+            holder = cls._holder(path)
+            if holder is not None:
+                if lock is None:
+                    os.close(fd)
+                raise StoreError(f"{directory} is being written by process {holder}; wait for "
+                                 "it or stop it")
+            if time.monotonic() > deadline:
+                if lock is None:
+                    os.close(fd)
+                raise StoreError(f"{directory} is being read by another process (game show, "
+                                 "lineage, compare...); try again when it has finished")
+            time.sleep(0.05)
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()} ({command})\n".encode(), 0)
+        except OSError as exc:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            os.close(fd)
+            raise StoreError(f"cannot write {path}: {exc.strerror}") from None
+        if lock is None:
+            lock = cls.held[key] = cls(key, fd, True)
+        else:
+            lock.exclusive, lock.count = True, lock.count + 1
+        return lock
+
+    @staticmethod
+    def _holder(path: Path) -> str | None:
+        """The writer holding ``path`` ("PID (command)"), or None when only readers hold it."""
+        try:
+            fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
+        except OSError:
+            return "another process"
+        try:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+            except BlockingIOError:  # an exclusive holder: a writer
+                text = os.pread(fd, 200, 0).decode(errors="replace").strip()
+                return text or "another process"
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            return None
+        finally:
+            os.close(fd)
+
+    @classmethod
+    def reader(cls, directory: Path) -> tuple[_Lock | None, bool]:
+        """A shared lock (never creating ``run.lock``) and whether a writer is active."""
+        path = directory / LOCKNAME
+        key = os.path.realpath(path)
+        lock = cls.held.get(key)
+        if lock is not None:
+            lock.count += 1
+            return lock, lock.exclusive
+        try:
+            fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
+        except OSError:  # no lock file: no writer of this version ever opened it here
+            return None, False
+        try:
+            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            return None, True
+        lock = cls.held[key] = cls(key, fd, False)
+        return lock, False
+
+    def release(self) -> None:
+        self.count -= 1
+        if self.count > 0:
+            return
+        del self.held[self.key]
+        with contextlib.suppress(OSError):
+            if self.exclusive:
+                os.ftruncate(self.fd, 0)
+            fcntl.flock(self.fd, fcntl.LOCK_UN)
+        os.close(self.fd)
+
+
+# -- errors: one line naming the file ------------------------------------------------------
+
+def _translate(path: Path, exc: sqlite3.Error) -> StoreError:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    low = text.lower()
+    run = path.parent
+    if "full" in low:
+        why = (f"{path}: the disk is full ({text}); the last write was rolled back and the store "
+               f"is intact: free space and run the command again (a run continues with "
+               f"`game run --resume {run}`)")
+    elif "readonly" in low or "read-only" in low:
+        why = (f"{path} cannot be written ({text}): it is read-only here; read it with game "
+               "show/analyze, or copy the run directory somewhere writable")
+    elif "locked" in low or "busy" in low:
+        why = f"{path} is locked by another process ({text}); wait for it and try again"
+    elif isinstance(exc, sqlite3.IntegrityError):
+        why = (f"{path}: a write conflicts with what the store holds ({text}): another process "
+               "wrote this run meanwhile, or the store is damaged")
+    elif "unable to open" in low or "disk i/o" in low:
+        why = f"{path} cannot be read or written ({text}); check the file and its directory"
+    else:
+        why = (f"{path}: the store is damaged ({text}); restore it from a copy or run the "
+               "experiment again")
+    return StoreError(why)
+
+
+@contextlib.contextmanager
+def _guard(path: Path) -> Iterator[None]:
+    try:
+        yield
+    except sqlite3.Error as exc:
+        raise _translate(path, exc) from None
+
+
+class _Cursor:
+    """A cursor whose rows are fetched under the store's error translation."""
+
+    def __init__(self, cursor: sqlite3.Cursor, path: Path):
+        self._cursor, self._path = cursor, path
+
+    def __iter__(self) -> Iterator[Any]:
+        with _guard(self._path):
+            yield from self._cursor
+
+    def fetchone(self) -> Any:
+        with _guard(self._path):
+            return self._cursor.fetchone()
+
+    def fetchall(self) -> list[Any]:
+        with _guard(self._path):
+            return self._cursor.fetchall()
+
+    def fetchmany(self, size: int = 1) -> list[Any]:
+        with _guard(self._path):
+            return self._cursor.fetchmany(size)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._cursor, name)
+
+
+class Connection:
+    """A ``sqlite3.Connection`` whose every error is a one-line :class:`StoreError` naming
+    the store (damaged, disk full, read-only, ...); ``with conn:`` is one transaction."""
+
+    def __init__(self, conn: sqlite3.Connection, path: Path):
+        self.raw, self.path = conn, path
+
+    def execute(self, sql: str, params: Any = ()) -> _Cursor:
+        with _guard(self.path):
+            return _Cursor(self.raw.execute(sql, params), self.path)
+
+    def executemany(self, sql: str, rows: Iterable[Any]) -> _Cursor:
+        with _guard(self.path):
+            return _Cursor(self.raw.executemany(sql, rows), self.path)
+
+    def executescript(self, script: str) -> _Cursor:
+        with _guard(self.path):
+            return _Cursor(self.raw.executescript(script), self.path)
+
+    def commit(self) -> None:
+        with _guard(self.path):
+            self.raw.commit()
+
+    def __enter__(self) -> Connection:
+        self.raw.__enter__()
+        return self
+
+    def __exit__(self, *exc: Any) -> Any:
+        with _guard(self.path):
+            return self.raw.__exit__(*exc)
+
+    def close(self) -> None:
+        self.raw.close()
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.raw, name)
+
+
+class RunStore:
+    """One run's SQLite store. Use :meth:`create` for a new run, :meth:`open` to read or resume.
+
+    ``writable``: False for a store opened to read (``mode="read"``, or ``mode="cache"`` on a
+    store that cannot be written); ``read_only_reason`` then says why, in words.
+    """
+
+    def __init__(self, path: Path, conn: sqlite3.Connection | Connection, *,
+                 lock: _Lock | None = None, writable: bool = True, read_only_reason: str = ""):
         self.path = path
-        self.conn = conn
+        self.conn = conn if isinstance(conn, Connection) else Connection(conn, path)
+        self._lock = lock
+        self.writable = writable
+        self.read_only_reason = read_only_reason
 
     # -- opening ---------------------------------------------------------------------------
 
     @classmethod
-    def create(cls, directory: str | os.PathLike[str], meta: dict[str, Any]) -> RunStore:
+    def create(cls, directory: str | os.PathLike[str], meta: dict[str, Any], *,
+               command: str = "game run") -> RunStore:
         """A new store in ``directory`` (created); refuses a directory that holds a run."""
         directory = Path(directory)
         path = directory / FILENAME
-        if path.exists():
+        if path.exists() or path.is_symlink():
             raise StoreError(
                 f"{directory} already holds a run; use --resume {directory} or another --out"
             )
-        directory.mkdir(parents=True, exist_ok=True)
-        # built under a temporary name and renamed, so a run.sqlite that exists is complete
-        partial = directory / (FILENAME + ".partial")
-        partial.unlink(missing_ok=True)
-        conn = sqlite3.connect(partial)
-        with conn:
-            conn.executescript(SCHEMA)
-            conn.executemany(
-                "INSERT INTO meta (key, value) VALUES (?, ?)",
-                [(k, json.dumps(v)) for k, v in {**meta, "schema": SCHEMA_VERSION}.items()],
-            )
-        conn.close()
-        os.replace(partial, path)
-        return cls(path, cls._connect(path))
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise StoreError(f"cannot create the run directory {directory}: {exc.strerror}; "
+                             "choose another --out") from None
+        lock = _Lock.writer(directory, command)
+        try:
+            if path.exists():
+                raise StoreError(f"{directory} already holds a run; use --resume {directory} "
+                                 "or another --out")
+            # built under a temporary name and renamed, so a run.sqlite that exists is complete
+            partial = directory / (FILENAME + ".partial")
+            with _guard(partial):
+                partial.unlink(missing_ok=True)
+                conn = sqlite3.connect(partial)
+                try:
+                    with conn:
+                        conn.executescript(SCHEMA)
+                        conn.executemany(
+                            "INSERT INTO meta (key, value) VALUES (?, ?)",
+                            [(k, json.dumps(v))
+                             for k, v in {**meta, "schema": SCHEMA_VERSION}.items()],
+                        )
+                finally:
+                    conn.close()
+            os.replace(partial, path)
+            return cls(path, cls._connect(path), lock=lock)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                (directory / (FILENAME + ".partial")).unlink(missing_ok=True)
+            lock.release()
+            raise
 
     @classmethod
-    def open(cls, directory: str | os.PathLike[str]) -> RunStore:
-        """The store of an existing run directory (or a path to its ``run.sqlite``)."""
+    def open(cls, directory: str | os.PathLike[str], *, mode: str = "write",
+             command: str = "game run") -> RunStore:
+        """The store of an existing run directory (or a path to its ``run.sqlite``).
+
+        ``mode``: ``"write"`` (resume a run: takes the directory's lock, refuses an old
+        schema), ``"read"`` (read-only: changes nothing, creates no file), or ``"cache"``
+        (a writer, e.g. ``game analyze`` storing what it computed, when the store can be
+        written; else read-only with :attr:`read_only_reason`). ``command`` names the writer
+        in the lock file, for the message a second writer gets.
+        """
+        if mode not in ("write", "read", "cache"):
+            raise ValueError(f"mode must be write, read or cache, not {mode!r}")
         path = Path(directory)
-        if path.is_dir():
+        if path.is_dir() and not path.name == FILENAME:
             path = path / FILENAME
+        if path.is_dir():
+            raise StoreError(f"{path} is a directory, not a run store; give the run directory "
+                             "that holds run.sqlite")
         if not path.is_file():
             raise StoreError(f"no run found at {directory} (expected {path})")
-        store = cls(path, cls._connect(path))
         try:
-            store.meta("schema")
-        except (sqlite3.DatabaseError, KeyError):
-            raise StoreError(f"{path} is not a GAME run store") from None
+            size = path.stat().st_size
+        except OSError as exc:
+            raise StoreError(f"cannot read {path}: {exc.strerror}") from None
+        if size == 0:
+            raise StoreError(f"{path} is empty (0 bytes), not a run store; restore it from a "
+                             "copy or run the experiment again")
+        if not os.access(path, os.R_OK):
+            raise StoreError(f"cannot read {path}: permission denied")
+        if mode == "cache":
+            reason = cls._unwritable(path)
+            if reason is None:
+                try:
+                    return cls._open_writer(path, command)
+                except _OldSchema as exc:
+                    reason = str(exc)
+            store = cls._open_reader(path)
+            store.read_only_reason = reason
+            return store
+        if mode == "read":
+            return cls._open_reader(path)
+        reason = cls._unwritable(path)
+        if reason is not None:
+            raise StoreError(f"{path} cannot be written: {reason}; copy the run directory "
+                             "somewhere writable to continue it")
+        try:
+            return cls._open_writer(path, command)
+        except _OldSchema as exc:
+            raise StoreError(f"{path}: {exc}") from None
+
+    @staticmethod
+    def _unwritable(path: Path) -> str | None:
+        """Why a store cannot be written here (None: it can)."""
+        if not os.access(path, os.W_OK):
+            return f"{path} is read-only"
+        if not os.access(path.parent, os.W_OK | os.X_OK):
+            return f"its directory {path.parent} is read-only"
+        return None
+
+    @classmethod
+    def _open_reader(cls, path: Path) -> RunStore:
+        lock, writer_active = _Lock.reader(path.parent)
+        wal = path.with_name(path.name + "-wal")
+        # immutable: no lock, no -wal/-shm created; only while no writer can change the file
+        how = "mode=ro" if writer_active or wal.exists() else "mode=ro&immutable=1"
+        try:
+            with _guard(path):
+                conn = sqlite3.connect(f"file:{quote(os.path.abspath(path))}?{how}", uri=True,
+                                       isolation_level="DEFERRED")
+            store = cls(path, conn, lock=lock, writable=False,
+                        read_only_reason="opened to read")
+            store.conn.execute("PRAGMA busy_timeout=10000")
+            store._check_schema()
+        except BaseException:
+            if lock is not None:
+                lock.release()
+            raise
         return store
+
+    @classmethod
+    def _open_writer(cls, path: Path, command: str) -> RunStore:
+        lock = _Lock.writer(path.parent, command)
+        raw = None
+        try:
+            with _guard(path):
+                raw = sqlite3.connect(path, isolation_level="DEFERRED")
+            store = cls(path, raw, lock=lock)
+            # the schema is read before anything is written (journal_mode writes the header)
+            version = store._check_schema()
+            if version != SCHEMA_VERSION:
+                raise _OldSchema(
+                    f"holds an older store format (schema {version}: checkpoints in the old "
+                    "pickled format, which GAME no longer loads since it could run code); it "
+                    "can be read (game show, analyze without caching) but not written")
+            with _guard(path):
+                raw.execute("PRAGMA busy_timeout=10000")
+                raw.execute("PRAGMA journal_mode=WAL")
+                raw.execute("PRAGMA synchronous=NORMAL")
+        except BaseException:
+            if raw is not None:
+                raw.close()
+            lock.release()
+            raise
+        return store
+
+    def _check_schema(self) -> int:
+        """The store's schema version; :class:`StoreError` for no store, a newer or unknown
+        schema, or missing tables."""
+        tables = {r[0] for r in self.conn.execute(
+            "SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if "meta" not in tables:
+            raise StoreError(f"{self.path} is not a GAME run store (it has no meta table)")
+        try:
+            version = self.meta("schema")
+        except KeyError:
+            raise StoreError(f"{self.path} is not a GAME run store (no schema version)") from None
+        if not isinstance(version, int) or isinstance(version, bool) or version < 1:
+            raise StoreError(f"{self.path}: the store is damaged (schema version {version!r}); "
+                             "restore it from a copy")
+        if version not in READABLE_SCHEMAS:
+            raise StoreError(
+                f"{self.path} was written by a newer GAME (store schema {version}; this GAME "
+                f"reads schemas {READABLE_SCHEMAS[0]} to {SCHEMA_VERSION}): upgrade GAME")
+        missing = [t for t in TABLES if t not in tables]
+        if missing:
+            raise self._damaged(f"table {missing[0]} is missing")
+        try:
+            config = self.meta("config")
+        except KeyError:
+            raise self._damaged("meta holds no config") from None
+        if not isinstance(config, dict) or not isinstance(config.get("plugin"), str):
+            raise self._damaged("the config in meta is not a run's settings")
+        return version
 
     @staticmethod
     def _connect(path: Path) -> sqlite3.Connection:
@@ -143,9 +581,26 @@ class RunStore:
         conn.execute("PRAGMA busy_timeout=10000")
         return conn
 
+    def _json(self, text: Any, what: str) -> Any:
+        try:
+            return json.loads(text)
+        except (TypeError, ValueError):
+            raise StoreError(f"{self.path}: the store is damaged ({what} is not valid JSON); "
+                             "restore it from a copy or run the experiment again") from None
+
+    def _damaged(self, what: str) -> StoreError:
+        return StoreError(f"{self.path}: the store is damaged ({what}); restore it from a copy "
+                          "or run the experiment again")
+
+    def _unblob(self, data: Any) -> np.ndarray:
+        return unblob(data, self.path)
+
     def close(self) -> None:
-        """Close the connection."""
+        """Close the connection and release the directory's lock."""
         self.conn.close()
+        lock, self._lock = self._lock, None
+        if lock is not None:
+            lock.release()
 
     # -- meta and events -------------------------------------------------------------------
 
@@ -154,7 +609,7 @@ class RunStore:
         row = self.conn.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
         if row is None:
             raise KeyError(key)
-        return json.loads(row[0])
+        return self._json(row[0], f"meta value {key!r}")
 
     def meta_or(self, key: str, default: Any) -> Any:
         """A meta value, or ``default`` when absent."""
@@ -169,6 +624,13 @@ class RunStore:
             self._set_meta(key, value)
 
     def _set_meta(self, key: str, value: Any) -> None:
+        if key == "next_id":
+            row = self.conn.execute("SELECT value FROM meta WHERE key = 'next_id'").fetchone()
+            stored = None if row is None else self._json(row[0], "meta value 'next_id'")
+            if isinstance(stored, int) and value < stored:
+                raise StoreError(
+                    f"{self.path}: refusing to move next_id back from {stored} to {value}: "
+                    "another process wrote this run meanwhile; nothing was written")
         self.conn.execute(
             "INSERT INTO meta (key, value) VALUES (?, ?) ON CONFLICT(key) DO UPDATE SET value = ?",
             (key, json.dumps(value), json.dumps(value)),
@@ -183,7 +645,11 @@ class RunStore:
 
     def events(self) -> list[tuple[int | None, str]]:
         """All log lines in order."""
-        return list(self.conn.execute("SELECT generation, message FROM events ORDER BY id"))
+        rows = list(self.conn.execute("SELECT generation, message FROM events ORDER BY id"))
+        for g, m in rows:
+            if not (g is None or isinstance(g, int)) or not isinstance(m, str):
+                raise self._damaged("an event row holds the wrong types")
+        return rows
 
     # -- solutions -------------------------------------------------------------------------
 
@@ -204,13 +670,23 @@ class RunStore:
             for sid, genome in self.conn.execute(
                 f"SELECT id, genome FROM solutions WHERE id IN ({marks})", chunk
             ):
-                out[sid] = json.loads(genome)
+                out[sid] = self._json(genome, f"the genome of solution {sid}")
+        return out
+
+    def require_genomes(self, ids: Iterable[int], what: str = "the run") -> dict[int, Any]:
+        """:meth:`genomes`, refusing ids that the store does not hold (a damaged store)."""
+        ids = list(ids)
+        out = self.genomes(ids)
+        missing = [i for i in ids if i not in out]
+        if missing:
+            raise self._damaged(f"solution {missing[0]}, used by {what}, is not in the "
+                                "solutions table")
         return out
 
     def generation_genomes(self, generation: int) -> dict[int, Any]:
         """Serialised genomes of the solutions created in ``generation``."""
         return {
-            sid: json.loads(g)
+            sid: self._json(g, f"the genome of solution {sid}")
             for sid, g in self.conn.execute(
                 "SELECT id, genome FROM solutions WHERE generation = ?", (generation,)
             )
@@ -227,8 +703,11 @@ class RunStore:
             return None
         keys = ("id", "side", "generation", "genome", "parents", "size", "digest")
         out = dict(zip(keys, row, strict=True))
-        out["genome"] = json.loads(out["genome"])
-        out["parents"] = json.loads(out["parents"])
+        out["genome"] = self._json(out["genome"], f"the genome of solution {sid}")
+        out["parents"] = self._json(out["parents"], f"the parents of solution {sid}")
+        if not isinstance(out["parents"], list) or not all(
+                isinstance(p, int) for p in out["parents"]):
+            raise self._damaged(f"the parents of solution {sid} are not a list of ids")
         return out
 
     # -- generations -----------------------------------------------------------------------
@@ -237,6 +716,10 @@ class RunStore:
                          inserts: Sequence[Sequence[Any]]) -> None:
         """Record a generation's start and its first checkpoint (the bootstrap), atomically."""
         with self.conn:
+            if self.conn.execute("SELECT 1 FROM generations WHERE generation = ?",
+                                 (generation,)).fetchone():
+                raise StoreError(f"{self.path}: generation {generation} was already started by "
+                                 "another process; nothing was written")
             self.conn.execute(
                 "INSERT INTO generations (generation, side, phase) VALUES (?, ?, 'search')",
                 (generation, side),
@@ -250,8 +733,15 @@ class RunStore:
         rows = []
         for row in self.conn.execute(f"SELECT {', '.join(keys)} FROM generations ORDER BY 1"):
             d = dict(zip(keys, row, strict=True))
-            d["summary"] = json.loads(d["summary"])
-            d["timings"] = json.loads(d["timings"])
+            g = d["generation"]
+            for key in ("summary", "timings"):
+                d[key] = self._json(d[key], f"the {key} of generation {g}")
+                if not isinstance(d[key], dict):
+                    raise self._damaged(f"the {key} of generation {g} is not a JSON object")
+            if not isinstance(g, int) or d["side"] not in ("red", "blue") or d["phase"] not in (
+                    "search", "tournament", "done") or not all(
+                    isinstance(d[k], int) for k in ("evaluations", "invalid", "bootstrap")):
+                raise self._damaged(f"generation row {g!r} holds wrong values")
             rows.append(d)
         return rows
 
@@ -266,6 +756,24 @@ class RunStore:
     def _checkpoint(self, generation: int, state: dict[str, Any],
                     solutions: Sequence[Sequence[Any]], evaluations: Sequence[Sequence[Any]],
                     inserts: Sequence[Sequence[Any]]) -> None:
+        # a writer that was paused (or bypassed the lock) must not write a stale state back
+        phase = self.conn.execute("SELECT phase FROM generations WHERE generation = ?",
+                                  (generation,)).fetchone()
+        if phase is None or phase[0] != "search":
+            raise StoreError(f"{self.path}: generation {generation} has moved past its search "
+                             "(another process wrote this run meanwhile); this checkpoint was "
+                             "not written")
+        row = self.conn.execute("SELECT evaluations, state FROM checkpoints WHERE generation = ?",
+                                (generation,)).fetchone()
+        if row is not None:
+            stored = self._state(generation, row[1])
+            if (row[0] > state["evaluations"]
+                    or stored.get("next_id", -1) > state["next_id"]
+                    or stored.get("inserts", -1) > state["inserts"]):
+                raise StoreError(
+                    f"{self.path}: the stored checkpoint of generation {generation} is ahead of "
+                    f"this one ({row[0]} evaluations, not {state['evaluations']}): another "
+                    "process wrote this run meanwhile; this checkpoint was not written")
         self._insert_solutions(solutions)
         self.conn.executemany(
             "INSERT INTO inserts VALUES (?, ?, ?, ?, ?, ?, ?)",
@@ -277,28 +785,51 @@ class RunStore:
             )
         self.conn.execute(
             "INSERT OR REPLACE INTO checkpoints (generation, evaluations, state) VALUES (?, ?, ?)",
-            (generation, state["evaluations"], pickle.dumps(state, protocol=5)),
+            (generation, state["evaluations"], dump_state(state)),
         )
         self._set_meta("next_id", state["next_id"])
 
+    def _state(self, generation: int, data: Any) -> dict[str, Any]:
+        """A stored checkpoint state, decoded as JSON; never unpickled."""
+        if isinstance(data, bytes):  # this GAME writes text: a blob is an old pickle
+            raise StoreError(
+                f"{self.path} holds a checkpoint in the old pickled format, which GAME no "
+                "longer loads (it could run code); start the run again, or take its completed "
+                "generations as they are (game show, game analyze)")
+        try:
+            state = load_state(data)
+        except (TypeError, ValueError):
+            raise self._damaged(f"the checkpoint of generation {generation} is not valid "
+                                "JSON") from None
+        if not isinstance(state, dict) or not all(
+                isinstance(state.get(k), int) for k in ("evaluations", "next_id", "inserts")):
+            raise self._damaged(f"the checkpoint of generation {generation} lacks its counters")
+        return state
+
     def load_checkpoint(self, generation: int) -> dict[str, Any] | None:
-        """The last checkpoint of ``generation``, or None."""
+        """The last checkpoint of ``generation`` (JSON data), or None."""
         row = self.conn.execute(
             "SELECT state FROM checkpoints WHERE generation = ?", (generation,)
         ).fetchone()
-        return None if row is None else pickle.loads(row[0])
+        return None if row is None else self._state(generation, row[0])
 
     def inserts(self, generation: int) -> list[tuple[int, int, float, float, np.ndarray]]:
         """The checkpointed accepted inserts of a generation in progress, in order:
         (task, solution id, fitness, size, behaviour)."""
-        return [
-            (t, s, f, z, unblob(b))
+        return self._same_dim([
+            (t, s, f, z, self._unblob(b))
             for t, s, f, z, b in self.conn.execute(
                 "SELECT task, solution_id, fitness, size, behaviour FROM inserts"
                 " WHERE generation = ? ORDER BY seq",
                 (generation,),
             )
-        ]
+        ], "checkpointed insert")
+
+    def _same_dim(self, rows: list[Any], what: str) -> list[Any]:
+        """``rows`` (behaviour last), refusing behaviours of different lengths."""
+        if rows and len({len(r[-1]) for r in rows}) > 1:
+            raise self._damaged(f"{what} behaviours have different lengths")
+        return rows
 
     def end_search(
         self,
@@ -313,6 +844,12 @@ class RunStore:
     ) -> None:
         """Write a generation's elites and tasks and move it to the tournament phase, atomically."""
         with self.conn:
+            phase = self.conn.execute("SELECT phase FROM generations WHERE generation = ?",
+                                      (generation,)).fetchone()
+            if phase is None or phase[0] != "search":
+                raise StoreError(f"{self.path}: generation {generation} has moved past its "
+                                 "search (another process wrote this run meanwhile); its "
+                                 "elites were not written")
             self._insert_solutions(solutions)
             if evaluations:
                 self.conn.executemany(
@@ -362,14 +899,14 @@ class RunStore:
 
     def elites(self, generation: int) -> list[tuple[int, int, int, float, float, np.ndarray]]:
         """A generation's final elites: (task, cell, solution id, fitness, size, behaviour)."""
-        return [
-            (t, c, s, f, z, unblob(b))
+        return self._same_dim([
+            (t, c, s, f, z, self._unblob(b))
             for t, c, s, f, z, b in self.conn.execute(
                 "SELECT task, cell, solution_id, fitness, size, behaviour FROM elites"
                 " WHERE generation = ? ORDER BY task, cell",
                 (generation,),
             )
-        ]
+        ], "elite")
 
     # -- tournaments -----------------------------------------------------------------------
 
@@ -399,9 +936,11 @@ class RunStore:
         ):
             d = dict(zip(keys, row, strict=True))
             d["valid"] = bool(d["valid"])
-            d["features"] = json.loads(d["features"])
-            d["behaviour"] = None if d["behaviour"] is None else unblob(d["behaviour"])
+            d["features"] = self._json(d["features"], f"the features of duel {d['idx']}")
+            d["behaviour"] = None if d["behaviour"] is None else self._unblob(d["behaviour"])
             out.append(d)
+        if len({len(d["behaviour"]) for d in out if d["behaviour"] is not None}) > 1:
+            raise self._damaged(f"tournament {generation}'s behaviours have different lengths")
         return out
 
     def finish_generation(self, generation: int, timings: dict[str, float]) -> None:
@@ -410,8 +949,37 @@ class RunStore:
             row = self.conn.execute(
                 "SELECT timings FROM generations WHERE generation = ?", (generation,)
             ).fetchone()
-            merged = {**json.loads(row[0]), **timings}
+            if row is None:
+                raise StoreError(f"{self.path}: generation {generation} is not in the store; "
+                                 "another process changed this run meanwhile")
+            merged = {**self._json(row[0], f"the timings of generation {generation}"), **timings}
             self.conn.execute(
                 "UPDATE generations SET phase = 'done', timings = ? WHERE generation = ?",
                 (json.dumps(merged), generation),
             )
+
+    # -- derived tables (analysis) -----------------------------------------------------------
+
+    def ensure_tables(self, schema: str) -> None:
+        """Create the tables of ``schema`` (``CREATE TABLE IF NOT EXISTS`` statements).
+
+        On a store opened read-only they are made as TEMP tables of this connection, filled
+        with what the store already holds, so that an analysis computes without writing:
+        unqualified names find the TEMP table first.
+        """
+        if self.writable:
+            with self.conn:
+                self.conn.executescript(schema)
+            return
+        existing = {r[0] for r in self.conn.execute("SELECT name FROM temp.sqlite_master")}
+        names = re.findall(r"CREATE TABLE IF NOT EXISTS (\w+)", schema)
+        self.conn.executescript(schema.replace("CREATE TABLE IF NOT EXISTS",
+                                               "CREATE TEMP TABLE IF NOT EXISTS"))
+        for name in names:
+            if name in existing:
+                continue
+            mine = [r[1] for r in self.conn.execute(f"PRAGMA temp.table_info({name})")]
+            theirs = [r[1] for r in self.conn.execute(f"PRAGMA main.table_info({name})")]
+            if mine == theirs:
+                with self.conn:
+                    self.conn.execute(f"INSERT INTO temp.{name} SELECT * FROM main.{name}")

@@ -201,6 +201,10 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     ids = [*map(int, t.red_ids), *map(int, t.blue_ids)]
     marks = ",".join("?" * len(ids))
     sizes = dict(store.conn.execute(f"SELECT id, size FROM solutions WHERE id IN ({marks})", ids))
+    if len(sizes) < len(set(ids)):
+        missing = min(set(ids) - set(sizes))
+        raise store._damaged(f"solution {missing}, a task of the tournament, is not in the "
+                             "solutions table")
     size = {"red": _per_gen(t.red_gens, np.array([sizes[int(i)] for i in t.red_ids])),
             "blue": _per_gen(t.blue_gens, np.array([sizes[int(i)] for i in t.blue_ids]))}
     complexity = _complexity(t)
@@ -239,7 +243,8 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
         result["seed_robustness"] = robust
     result["timings"] = {k: round(v, 4) for k, v in timings.items()}
     _store_points(store, t, pts)
-    store.set_meta("analysis", result)
+    if store.writable:  # else computed only (a read-only store: see RunStore.open)
+        store.set_meta("analysis", result)
     return result
 
 
@@ -264,11 +269,13 @@ def _store_points(store: RunStore, t: Tournament, points: dict[str, np.ndarray])
              float(pts[i, j, 1]))
             for key, pts in points.items()
             for i, j in zip(*np.nonzero(np.isfinite(pts).all(axis=2)), strict=True)]
+    if store.writable:
+        with store.conn:
+            columns = [r[1] for r in store.conn.execute("PRAGMA table_info(analysis_points)")]
+            if columns and "side" not in columns:  # an older store's points: derived, redrawn
+                store.conn.execute("DROP TABLE analysis_points")
+    store.ensure_tables(POINTS_SCHEMA)
     with store.conn:
-        columns = [r[1] for r in store.conn.execute("PRAGMA table_info(analysis_points)")]
-        if columns and "side" not in columns:  # an older store's points: derived, redrawn
-            store.conn.execute("DROP TABLE analysis_points")
-        store.conn.executescript(POINTS_SCHEMA)
         store.conn.execute("DELETE FROM analysis_points WHERE tag = ?", (t.tag,))
         store.conn.executemany("INSERT INTO analysis_points VALUES (?, ?, ?, ?, ?, ?)", rows)
 

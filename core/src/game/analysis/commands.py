@@ -10,14 +10,30 @@ from ..store import RunStore, StoreError
 from .tournament import AnalysisError
 
 
-def _open(directory: str) -> RunStore:
+def _open(directory: str, mode: str = "read", command: str = "game analyze") -> RunStore:
+    """A run's store: read-only (``mode="read"``), or ``"cache"`` for a command that stores
+    what it computes when the store can be written (see :meth:`RunStore.open`)."""
     from ..cli import fail
 
     try:
-        return RunStore.open(directory)
+        return RunStore.open(directory, mode=mode, command=command)
     except StoreError as exc:
         fail(str(exc))
         raise  # unreachable: fail exits
+
+
+def open_for_analysis(directory: str, command: str, opener=None) -> RunStore:
+    """A run's store read-only when it holds its analysis, else as a writer that caches the
+    analysis it computes (read-only again, computing without caching, when it cannot be
+    written)."""
+    from . import stored
+
+    opener = opener or (lambda d, mode, command: RunStore.open(d, mode=mode, command=command))
+    store = opener(directory, "read", command)
+    if stored(store) is not None:
+        return store
+    store.close()
+    return opener(directory, "cache", command)
 
 
 def _reporter(quiet: bool):
@@ -71,7 +87,10 @@ def analyze(directory, generations, robustness_seed, bins, bin_size, executor, w
     from . import analyze as run_analysis
     from .tournament import parse_generations, run_config
 
-    store = _open(directory)
+    store = _open(directory, "cache")
+    if not store.writable:
+        click.echo(f"note: {store.read_only_reason}: the analysis is computed but not stored",
+                   err=True)
 
     def go():
         n_gen = run_config(store).n_gen
@@ -140,7 +159,7 @@ def compare(directories, top, bins, bin_size, executor, workers, as_json, quiet)
     """Compare runs: round-robin Elo of their best solutions, Mann-Whitney U, coverage."""
     from .compare import compare as run_compare
 
-    stores = [_open(d) for d in directories]
+    stores = [open_for_analysis(d, "game compare", _open) for d in directories]
 
     def go():
         with _reporter(quiet) as reporter:

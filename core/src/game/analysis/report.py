@@ -374,7 +374,7 @@ def _archive_section(folder: Path, store: RunStore) -> str:
     first = store.conn.execute("SELECT behaviour FROM elites LIMIT 1").fetchone()
     if first is None:
         return _note("No elites stored yet.")
-    dim = len(np.frombuffer(first[0], np.float32))
+    dim = len(store._unblob(first[0]))
     if dim != 2:
         return _note(f"The run's descriptor is {dim}-dimensional; the archive is drawn as a "
                      "heat map only for 2-D descriptors (its behaviour space is shown in "
@@ -384,8 +384,10 @@ def _archive_section(folder: Path, store: RunStore) -> str:
     for row in rows:
         if row["generation"] > 0 and store.elites(row["generation"]):
             last[row["side"]] = row["generation"]
-    every = np.stack([np.frombuffer(b, np.float32) for (b,) in
-                      store.conn.execute("SELECT behaviour FROM elites")]).astype(np.float64)
+    vecs = [store._unblob(b) for (b,) in store.conn.execute("SELECT behaviour FROM elites")]
+    if len({len(v) for v in vecs}) > 1:
+        raise store._damaged("elite behaviours have different lengths")
+    every = np.stack(vecs).astype(np.float64)
     lo, hi = np.nanmin(every, axis=0), np.nanmax(every, axis=0)
     hi = np.where(hi > lo, hi, lo + 1.0)
     sides = [s for s in (RED, BLUE) if s in last]

@@ -48,7 +48,7 @@ def replay(directory, red_id, blue_id, out, fps, scale) -> None:
 
     store = None
     try:
-        store = RunStore.open(directory)
+        store = RunStore.open(directory, mode="read")
         outcome, frames = Replayer.from_store(store).render(red_id, blue_id)
         if scale > 1:
             frames = frames.repeat(scale, axis=1).repeat(scale, axis=2)
@@ -87,9 +87,11 @@ def report(directory, compare, out, videos, executor, workers, quiet) -> None:
     stores: list[RunStore] = []
     say = None
     try:
-        stores.append(RunStore.open(directory))
+        from .commands import open_for_analysis
+
+        stores.append(open_for_analysis(directory, "game report"))
         for other in compare:
-            stores.append(RunStore.open(other))
+            stores.append(open_for_analysis(other, "game report"))
         reporter = None
         if not quiet:
             from ..progress import RichReporter

@@ -11,7 +11,6 @@ names each tournament: ``main`` is played with the run's own duel seed, ``seed-N
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from typing import Any
 
@@ -130,8 +129,7 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
     red, blue = sides(store, generations)
     red_ids = list(dict.fromkeys(i for g in sorted(red) for i in red[g]))
     blue_ids = list(dict.fromkeys(i for g in sorted(blue) for i in blue[g]))
-    with store.conn:
-        store.conn.executescript(SCHEMA)
+    store.ensure_tables(SCHEMA)
     done = {(r, b) for r, b in store.conn.execute(
         "SELECT red_id, blue_id FROM analysis_duels WHERE tag = ?", (tag,))}
     if seed is None or seed == config.duel_seed:
@@ -146,8 +144,8 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
             config = attrs.evolve(config, core={**config.core, "eval_seed": seed})
         comps = build(config)
         space = comps.search_space
-        genomes = {sid: space.from_json(g)
-                   for sid, g in store.genomes({*red_ids, *blue_ids}).items()}
+        genomes = {sid: space.from_json(g) for sid, g in
+                   store.require_genomes({*red_ids, *blue_ids}, "a task").items()}
         engine = make_executor(comps, executor, workers)
         try:
             ctx = Context(config, comps, store, engine, reporter)
@@ -209,7 +207,7 @@ def load(store: RunStore, tag: str, red: dict[int, list[int]],
         if i is None or j is None:
             continue
         seen[i, j] = True
-        features[i, j] = json.loads(rec[5])
+        features[i, j] = store._json(rec[5], f"the features of duel {rec[0]}-{rec[1]}")
         if rec[4]:
             valid[i, j] = True
             fr[i, j], fb[i, j] = rec[2], rec[3]
@@ -244,7 +242,9 @@ def behaviours(store: RunStore, tournament: Tournament, chunk: int = 4096,
             continue
         rows.append(i)
         cols.append(j)
-        vecs.append(unblob(data)[part])
+        vecs.append(unblob(data, store.path)[part])
+        if len(vecs[-1]) != len(vecs[0]):
+            raise store._damaged("tournament behaviours have different lengths")
         if len(vecs) == chunk:
             yield np.array(rows), np.array(cols), np.stack(vecs)
             rows, cols, vecs = [], [], []
