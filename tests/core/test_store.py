@@ -403,3 +403,60 @@ def test_a_damaged_store_gives_one_error_line_never_a_traceback(valid_run, tmp_p
     result = invoke("analyze", run, "--quiet", "--json")
     if result.exit_code != 0:
         one_error_line(result, run)
+
+
+# -- a full disk, and --out where nothing can be written -----------------------------------
+
+FULL = ["--plugin", "blotto", "--executor", "serial", "--quiet", "--seed", "5",
+        "--set", "n_gen=3", "--set", "budget=300", "--set", "batch_size=16",
+        "--set", "checkpoint_every=32"]
+
+
+def _game_with_file_limit(limit, *args):
+    """``game ARGS`` in a process that cannot write files beyond ``limit`` bytes (a full disk:
+    writes fail with EFBIG, SIGXFSZ ignored)."""
+    import resource
+
+    def small_disk():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    return subprocess.run([*GAME, *map(str, args)], preexec_fn=small_disk, capture_output=True,
+                          text=True, timeout=120,
+                          env={**os.environ, "GAME_LOAD_PLUGINS": "game-blotto"})
+
+
+def test_a_full_disk_ends_in_one_line_and_the_run_and_analysis_resume(tmp_path):
+    reference = tmp_path / "reference"
+    assert invoke("run", *FULL, "--out", reference).exit_code == 0
+    run = tmp_path / "run"
+    full = _game_with_file_limit(150_000, "run", *FULL, "--out", run)
+    assert full.returncode == 2
+    lines = full.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"Error: {run / 'run.sqlite'}"), lines
+    assert "full" in lines[0] and f"game run --resume {run}" in lines[0]
+    resumed = invoke("run", "--resume", run, "--executor", "serial", "--quiet")
+    assert resumed.exit_code == 0, resumed.output
+    assert run_content(run) == run_content(reference)
+
+    full = _game_with_file_limit(20_000, "analyze", run, "--quiet", "--json")
+    assert full.returncode == 2
+    lines = full.stderr.strip().splitlines()
+    assert len(lines) == 1 and "full" in lines[0] and str(run) in lines[0], lines
+    assert run_content(run) == run_content(reference)
+    analysed = invoke("analyze", run, "--quiet", "--json")
+    assert analysed.exit_code == 0, analysed.output
+    assert json.loads(analysed.stdout) == json.loads(
+        invoke("analyze", reference, "--quiet", "--json").stdout) | {
+        "timings": json.loads(analysed.stdout)["timings"]}
+
+
+@pytest.mark.parametrize("where", ["file-parent", "proc"])
+def test_an_out_where_nothing_can_be_written_is_one_line_before_anything_is_written(
+        tmp_path, where):
+    (tmp_path / "file").write_text("a file, not a directory")
+    out = {"file-parent": tmp_path / "file" / "run", "proc": Path("/proc/game-run")}[where]
+    before = sorted(p.name for p in tmp_path.iterdir())
+    line = one_error_line(invoke("run", *SMALL, "--out", out), out)
+    assert "--out" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == before

@@ -286,10 +286,14 @@ def _translate(path: Path, exc: sqlite3.Error) -> StoreError:
     text = " ".join(str(exc).split()) or type(exc).__name__
     low = text.lower()
     run = path.parent
+    again = f"run the command again (a run continues with `game run --resume {run}`)"
     if "full" in low:
-        why = (f"{path}: the disk is full ({text}); the last write was rolled back and the store "
-               f"is intact: free space and run the command again (a run continues with "
-               f"`game run --resume {run}`)")
+        why = (f"{path} could not be written ({text}): the disk is full; the last write was "
+               f"rolled back and the store is intact: free space, then {again}")
+    elif "disk i/o" in low:
+        why = (f"{path} could not be read or written ({text}): the disk is full or failing, or "
+               "the file is damaged; a failed write is rolled back and leaves the store intact: "
+               f"free space or check the disk, then {again}")
     elif "readonly" in low or "read-only" in low:
         why = (f"{path} cannot be written ({text}): it is read-only here; read it with game "
                "show/analyze, or copy the run directory somewhere writable")
@@ -298,7 +302,7 @@ def _translate(path: Path, exc: sqlite3.Error) -> StoreError:
     elif isinstance(exc, sqlite3.IntegrityError):
         why = (f"{path}: a write conflicts with what the store holds ({text}): another process "
                "wrote this run meanwhile, or the store is damaged")
-    elif "unable to open" in low or "disk i/o" in low:
+    elif "unable to open" in low:
         why = f"{path} cannot be read or written ({text}); check the file and its directory"
     else:
         why = (f"{path}: the store is damaged ({text}); restore it from a copy or run the "
@@ -417,7 +421,7 @@ class RunStore:
                                  "or another --out")
             # built under a temporary name and renamed, so a run.sqlite that exists is complete
             partial = directory / (FILENAME + ".partial")
-            with _guard(partial):
+            try:
                 partial.unlink(missing_ok=True)
                 conn = sqlite3.connect(partial)
                 try:
@@ -430,7 +434,12 @@ class RunStore:
                         )
                 finally:
                     conn.close()
-            os.replace(partial, path)
+                os.replace(partial, path)
+            except (sqlite3.Error, OSError) as exc:
+                text = " ".join(str(exc).split())
+                raise StoreError(f"cannot create the run store {path} ({text}): the disk is "
+                                 "full, failing or read-only; nothing was kept: free space or "
+                                 "choose another --out") from None
             return cls(path, cls._connect(path), lock=lock)
         except BaseException:
             with contextlib.suppress(OSError):
