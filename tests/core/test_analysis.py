@@ -160,9 +160,12 @@ def test_seed_robustness_reports_changes_and_rank_correlation(tmp_path):
     assert robust["mean_absolute_fitness_change_red"] > 0  # blotto's noise depends on the seed
     assert -1 <= robust["elo_spearman"] <= 1
     assert robust["mean_fitness_change_red"] == pytest.approx(-robust["mean_fitness_change_blue"])
-    same = analyze(store, robustness_seed=resolve(None, file=store.meta("config")).duel_seed)
-    assert same["seed_robustness"]["mean_absolute_fitness_change_red"] == 0.0
-    assert same["seed_robustness"]["elo_spearman"] == pytest.approx(1.0)
+    # the run's own duel seed (or a negative one, which means it) would compare the run with
+    # itself: perfect robustness by construction, so it is refused
+    own = resolve(None, file=store.meta("config")).duel_seed
+    for seed in (own, -1):
+        with pytest.raises(AnalysisError, match="robustness seed"):
+            analyze(store, robustness_seed=seed)
 
 
 def test_lineage_goes_back_to_random_origins(tmp_path):

@@ -153,7 +153,7 @@ def test_a_lost_scheduler_ends_the_run_in_one_line_and_resume_finishes_it(tmp_pa
 
 class _open:
     def __init__(self, path):
-        self.store = RunStore.open(path)
+        self.store = RunStore.open(path, mode="read")  # the run is writing it
 
     def __enter__(self):
         return self.store

@@ -152,6 +152,27 @@ def side_measures(t: Tournament, s: np.ndarray, points: dict[str, np.ndarray] | 
     return out
 
 
+def check_grid(bins: int, bin_size: float) -> None:
+    """Refuse a coverage grid that has no cells (``bins`` below 1) or cells that are not in
+    (0, 1] (``bin_size``; NaN included)."""
+    if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) or bins < 1:
+        raise AnalysisError(f"bins must be a whole number of at least 1, got {bins!r}")
+    if not 0 < bin_size <= 1:
+        raise AnalysisError(f"bin_size must be in (0, 1], got {bin_size!r}")
+
+
+def check_robustness_seed(seed: int, duel_seed: int) -> None:
+    """Refuse a robustness seed that would replay the run's own tournament: a negative one
+    (a negative duel seed means "the run's own") or the run's duel seed itself, which would
+    report perfect robustness by construction."""
+    if seed < 0:
+        raise AnalysisError(f"the robustness seed must not be negative, got {seed} (a negative "
+                            "duel seed is the run's own: it would compare the run with itself)")
+    if seed == duel_seed:
+        raise AnalysisError(f"robustness seed {seed} is the run's own duel seed: the replay "
+                            "would be the run's tournament itself; choose another seed")
+
+
 def analyze(store: RunStore, generations: list[int] | None = None, *, executor: str = "serial",
             workers: int | None = None, bins: int = 100, bin_size: float = 0.1,
             robustness_seed: int | None = None, reporter: Reporter | None = None
@@ -165,7 +186,8 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
         bins: PCA grid resolution (cells per axis).
         bin_size: cell side for 2-D descriptors, binned directly on their raw values.
         robustness_seed: also replay the tournament with this duel seed and report the
-            change (mean and mean absolute fitness change, Spearman of the Elo ratings).
+            change (mean and mean absolute fitness change, Spearman of the Elo ratings); not
+            negative, not the run's own duel seed (:class:`AnalysisError`).
         reporter: progress of the tournament.
 
     Returns:
@@ -173,7 +195,10 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     """
     from scipy.stats import spearmanr
 
+    check_grid(bins, bin_size)
     config = run_config(store)
+    if robustness_seed is not None:
+        check_robustness_seed(robustness_seed, config.duel_seed)
     domain = registry().get("domains", config.plugin)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()

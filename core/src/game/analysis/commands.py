@@ -6,6 +6,7 @@ import json
 
 import click
 
+from ..cliutil import MAX_INT, SOLUTION_ID, FiniteRange, json_text
 from ..store import RunStore, StoreError
 from .tournament import AnalysisError
 
@@ -59,12 +60,20 @@ def _guard(fn):
         fail(str(exc))
 
 
+#: the finest coverage grids the options allow: 10 000 x 10 000 PCA cells, and cells of side
+#: 1e-6 on a raw 2-D descriptor (finer cells would overflow the cell keys)
+MAX_BINS = 10_000
+MIN_BIN_SIZE = 1e-6
+
+
 def _grid_and_executor_options(command):
     """The coverage grid and the executor options that analyze and compare share."""
     for option in reversed((
-        click.option("--bins", default=100, show_default=True, help="PCA grid cells per axis."),
-        click.option("--bin-size", default=0.1, show_default=True,
-                     help="Cell side for 2-D descriptors (binned on their raw values)."),
+        click.option("--bins", type=click.IntRange(1, MAX_BINS), default=100, show_default=True,
+                     help="PCA grid cells per axis."),
+        click.option("--bin-size", type=FiniteRange(MIN_BIN_SIZE, 1.0), default=0.1,
+                     show_default=True,
+                     help="Cell side for 2-D descriptors (binned on their raw values, in [0, 1])."),
         click.option("--executor", default="serial", show_default=True),
         click.option("--workers", type=click.IntRange(min=1)),
     )):
@@ -76,8 +85,9 @@ def _grid_and_executor_options(command):
 @click.argument("directory", type=click.Path(file_okay=False))
 @click.option("--generations", help="Generations of both sides, e.g. 1-10 or 2,4,6 "
                                      "(default: every evolved generation).")
-@click.option("--robustness-seed", type=int,
-              help="Also replay the tournament with this duel seed and report the change.")
+@click.option("--robustness-seed", type=click.IntRange(0, MAX_INT),
+              help="Also replay the tournament with this duel seed (not the run's own) and "
+                   "report the change.")
 @_grid_and_executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the analysis as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
@@ -94,7 +104,9 @@ def analyze(directory, generations, robustness_seed, bins, bin_size, executor, w
 
     def go():
         n_gen = run_config(store).n_gen
-        gens = parse_generations(generations, n_gen) if generations else None
+        # only generations the run has: those of its config that its store holds
+        have = min(n_gen, max((r["generation"] for r in store.generation_rows()), default=0))
+        gens = parse_generations(generations, have) if generations else None
         with _reporter(quiet) as reporter:
             return run_analysis(store, gens, executor=executor, workers=workers, bins=bins,
                                 bin_size=bin_size, robustness_seed=robustness_seed,
@@ -103,7 +115,7 @@ def analyze(directory, generations, robustness_seed, bins, bin_size, executor, w
     result = _guard(go)
     store.close()
     if as_json:
-        click.echo(json.dumps(result, indent=2))
+        click.echo(json_text(result))
         return
     _print(result)
 
@@ -130,7 +142,7 @@ def _print(result) -> None:
 
 @click.command()
 @click.argument("directory", type=click.Path(file_okay=False))
-@click.argument("solution_id", type=int)
+@click.argument("solution_id", type=SOLUTION_ID)
 @click.option("--json", "as_json", is_flag=True, help="Print the ancestry as JSON.")
 def lineage(directory, solution_id, as_json):
     """The ancestry of a solution back to its random origins, with the genomes."""
@@ -140,7 +152,7 @@ def lineage(directory, solution_id, as_json):
     rows = _guard(lambda: ancestry(store, solution_id))
     store.close()
     if as_json:
-        click.echo(json.dumps(rows, indent=2))
+        click.echo(json_text(rows))
         return
     for row in rows:
         parents = ", ".join(map(str, row["parents"])) or "random"
@@ -150,7 +162,7 @@ def lineage(directory, solution_id, as_json):
 
 @click.command()
 @click.argument("directories", nargs=-1, required=True, type=click.Path(file_okay=False))
-@click.option("--top", default=10, show_default=True,
+@click.option("--top", type=click.IntRange(min=1), default=10, show_default=True,
               help="Best solutions of each side of each run in the round-robin.")
 @_grid_and_executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the comparison as JSON.")
@@ -171,7 +183,7 @@ def compare(directories, top, bins, bin_size, executor, workers, as_json, quiet)
     for s in stores:
         s.close()
     if as_json:
-        click.echo(json.dumps(result, indent=2))
+        click.echo(json_text(result))
         return
     from pathlib import Path
 

@@ -24,7 +24,7 @@ from ..config import build
 from ..model import RED, digest
 from ..plugins import registry
 from ..store import RunStore
-from . import analyze, by_side, duel_points, side_measures
+from . import analyze, by_side, check_grid, duel_points, side_measures
 from .elo import elo_ratings
 from .tournament import AnalysisError, load, run_config, scores, sides
 
@@ -46,6 +46,9 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
 
     if len(stores) < 2:
         raise AnalysisError("compare needs at least two runs")
+    if isinstance(top, bool) or not isinstance(top, int) or top < 1:
+        raise AnalysisError(f"top must be a whole number of at least 1, got {top!r}")
+    check_grid(bins, bin_size)
     configs = [run_config(s) for s in stores]
     first = configs[0]
     for name, c in zip(names[1:], configs[1:], strict=True):

@@ -2,7 +2,10 @@
 
 The page (default ``DIR/report/index.html``) and everything it shows sit in one folder and
 are linked by file name only, so the folder can be copied, zipped or served anywhere; it
-loads nothing from the network and runs no script. Sections, in order:
+loads nothing from the network and runs no script. Every value read from the run store is
+escaped (:func:`esc`, :func:`num`), so a crafted store cannot add markup. The folder's
+``report-manifest.json`` lists the files the report wrote: the next report into the folder
+removes those, and nothing a user put there. Sections, in order:
 
 1. **Run**: settings, plugin versions, and a table per generation (``game show``'s numbers).
 2. **Elo**: the mean Elo of each generation's tasks per side (intergenerational tournament).
@@ -48,6 +51,11 @@ GIF_MIN_SIZE = 192  # small frames are enlarged (nearest pixel) to at least this
 GIF_SECONDS = 3.0  # a duel's GIF lasts about this long
 LINE_ROWS = 24  # rows of the lineage table before the middle is elided
 ARCHIVE_BINS = 20
+#: the manifest a report writes beside its page: the files it wrote, the only ones the next
+#: report into the same folder removes
+MANIFEST = "report-manifest.json"
+OWN_SUFFIXES = (".html", ".htm", ".png", ".gif")
+MAX_MANIFEST_BYTES = 1 << 20
 
 
 
@@ -81,7 +89,10 @@ def build_report(store: RunStore, out: str | Path | None = None,
         progress: called with a line of text before each slow step.
 
     Returns:
-        The path of the page; its images (PNG) and videos (GIF) are beside it.
+        The path of the page; its images (PNG) and videos (GIF) are beside it, and its
+        manifest :data:`MANIFEST`, which lists every file the report wrote. The files an
+        earlier report's manifest lists are removed first (plain files inside the folder,
+        ending in .html, .htm, .png or .gif); nothing else in the folder is touched.
 
     Raises:
         ReportError: missing report extra, unusable output path.
@@ -98,11 +109,21 @@ def build_report(store: RunStore, out: str | Path | None = None,
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ReportError(f"cannot create {folder}: {exc.strerror}") from None
-    for old in [*folder.glob("duel-*.gif"), *folder.glob("duel-*-end.png")]:
-        old.unlink()  # from an earlier report with more videos
+    remove_listed(folder)  # what an earlier report wrote here (e.g. more videos), nothing else
+    _WRITTEN[folder] = []
+    try:
+        _write_page(store, page, compare, videos, {"executor": executor, "workers": workers,
+                                                   "reporter": reporter}, say)
+    finally:
+        _write_manifest(folder, _WRITTEN.pop(folder))
+    return page
 
+
+def _write_page(store: RunStore, page: Path, compare: Sequence[RunStore], videos: int,
+                play: dict[str, Any], say: Callable[[str], None]) -> None:
+    """Write the page and its images into ``page``'s folder (see :func:`build_report`)."""
+    folder = page.parent
     runs = [store, *compare]
-    play = {"executor": executor, "workers": workers, "reporter": reporter}
     analyses = [_analysis(s, say, play) for s in runs]
     names = _run_names(runs)
     sections: list[tuple[str, str, str]] = []  # (anchor, title, html)
@@ -111,7 +132,7 @@ def build_report(store: RunStore, out: str | Path | None = None,
                 ("novelty", "Open-endedness and size"), ("pca", "Behaviour space"))
     if "error" in analyses[0]:
         why = _note("Not available: this run cannot be analysed here ("
-                    f"{html.escape(analyses[0]['error'])}). A stored analysis is reused: run "
+                    f"{esc(analyses[0]['error'])}). A stored analysis is reused: run "
                     "<code>game analyze</code> with the options it needs, then the report.")
         sections.extend((anchor, title, why) for anchor, title in measures)
     else:
@@ -132,7 +153,68 @@ def build_report(store: RunStore, out: str | Path | None = None,
         sections.append(("compare", "Comparison",
                          _compare_section(folder, runs, analyses, names, play)))
     page.write_text(_page(store, sections), encoding="utf-8")
-    return page
+    _wrote(folder, page.name)
+
+
+# -- what a report wrote: its manifest -------------------------------------------------------
+
+_WRITTEN: dict[Path, list[str]] = {}  # folder -> names written by the report being built there
+
+
+def _wrote(folder: Path, name: str) -> str:
+    """Note that the report being built in ``folder`` writes ``name`` there; ``name``."""
+    names = _WRITTEN.get(folder)
+    if names is not None and name not in names:
+        names.append(name)
+    return name
+
+
+def _write_manifest(folder: Path, names: list[str]) -> None:
+    try:
+        (folder / MANIFEST).write_text(json.dumps(
+            {"written_by": f"game report (game-core {__version__})", "files": names},
+            indent=1) + "\n", encoding="utf-8")
+    except OSError:
+        pass  # the page could not be written either: that error is the one to show
+
+
+def _own_name(name: Any) -> bool:
+    """True for a name a report may have written: a plain file name (no folder, no ``..``,
+    not absolute) ending in one of :data:`OWN_SUFFIXES`."""
+    return (isinstance(name, str) and name not in ("", ".", "..", MANIFEST)
+            and not any(c in name for c in "/\\\0") and Path(name).name == name
+            and not Path(name).is_absolute() and Path(name).suffix.lower() in OWN_SUFFIXES)
+
+
+def listed_files(folder: Path) -> list[str]:
+    """The names an earlier report listed in ``folder``'s manifest that it may have written
+    (see :func:`_own_name`); none when there is no readable manifest."""
+    path = folder / MANIFEST
+    try:
+        if path.is_symlink() or not path.is_file() or path.stat().st_size > MAX_MANIFEST_BYTES:
+            return []
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    files = data.get("files") if isinstance(data, dict) else None
+    return [f for f in files if _own_name(f)] if isinstance(files, list) else []
+
+
+def remove_listed(folder: Path) -> list[str]:
+    """Remove the files an earlier report wrote into ``folder`` (its manifest lists them):
+    only plain files directly inside ``folder``, never a link, a folder or anything else a
+    user put there. Returns the names removed."""
+    removed = []
+    for name in listed_files(folder):
+        path = folder / name
+        if path.is_symlink() or not path.is_file() or path.parent.resolve() != folder.resolve():
+            continue
+        try:
+            path.unlink()
+        except OSError:
+            continue  # it is overwritten below, or left as it was
+        removed.append(name)
+    return removed
 
 
 # -- data ------------------------------------------------------------------------------------
@@ -148,7 +230,7 @@ def _analysis(store: RunStore, say: Callable[[str], None], play: dict[str, Any]
     from . import AnalysisError, analyze, stored
 
     found = stored(store)
-    if found is not None:
+    if isinstance(found, dict):
         return found
     say(f"report: analysing {store.path.parent} (the intergenerational tournament)")
     try:
@@ -166,11 +248,33 @@ def _run_names(runs: Sequence[RunStore]) -> list[str]:
 
 
 def _series(analysis: dict[str, Any], key: str, side: str) -> tuple[list[int], list[float]]:
-    """A per-generation measure of one side as sorted (generations, values)."""
-    block = analysis.get(key) or {}
-    values = block.get(side) or {}
-    gens = sorted(int(g) for g in values)
-    return gens, [float(values[str(g)]) if values[str(g)] is not None else np.nan for g in gens]
+    """A per-generation measure of one side as sorted (generations, values); what a crafted
+    store holds instead of generations and numbers is left out, or NaN."""
+    block = analysis.get(key)
+    values = block.get(side) if isinstance(block, dict) else None
+    if not isinstance(values, dict):
+        return [], []
+    by_gen = {g: v for g, v in ((_int(k), v) for k, v in values.items()) if g is not None}
+    gens = sorted(by_gen)
+    return gens, [_float(by_gen[g]) for g in gens]
+
+
+def _int(value: Any) -> int | None:
+    try:
+        return int(value)
+    except (TypeError, ValueError, OverflowError):
+        return None
+
+
+def _float(value: Any) -> float:
+    """``value`` as a float; NaN for None or anything that is not a number."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return np.nan
+    return float(value)
+
+
+def _dict(value: Any) -> dict[str, Any]:
+    return value if isinstance(value, dict) else {}
 
 
 def _last(analysis: dict[str, Any], key: str, side: str) -> float | None:
@@ -188,7 +292,7 @@ def _figure(width: float, height: float):
 
 
 def _save(fig, folder: Path, name: str) -> str:
-    fig.savefig(folder / name, dpi=100)
+    fig.savefig(folder / _wrote(folder, name), dpi=100)
     return name
 
 
@@ -203,11 +307,29 @@ def _cmap(side: str):
 
 
 def _img(name: str, alt: str) -> str:
-    return f'<img class="plot" src="{html.escape(name)}" alt="{html.escape(alt)}">'
+    return f'<img class="plot" src="{esc(name)}" alt="{esc(alt)}">'
 
 
 def _note(text: str) -> str:
     return f'<p class="note">{text}</p>'
+
+
+def esc(value: Any) -> str:
+    """``value`` as HTML text (quotes too, so also inside an attribute). Every value a
+    section reads from a run store goes into the page through here or :func:`num`."""
+    return html.escape(str(value), quote=True)
+
+
+def num(value: Any, fmt: str = "{}", missing: str = "&ndash;") -> str:
+    """A number as HTML text, formatted with ``fmt`` (a :meth:`str.format` template);
+    ``missing`` for None and NaN, and anything else (a crafted store's text) escaped."""
+    if value is None:
+        return missing
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return esc(value)
+    if not np.isfinite(value):
+        return missing
+    return esc(fmt.format(value))
 
 
 def _measure_plot(folder: Path, name: str, analyses: list[dict[str, Any]], names: list[str],
@@ -255,7 +377,8 @@ def _elo_section(folder: Path, analyses: list[dict[str, Any]], names: list[str])
     a = analyses[0]
     played = ""
     if a.get("duels") is not None:
-        played = f" ({a['duels']:,} duels, {a.get('invalid_duels', 0):,} invalid)"
+        played = f" ({num(a['duels'], '{:,}')} duels, {num(a.get('invalid_duels', 0), '{:,}')} " \
+                 "invalid)"
     return (_img(name, "Elo per generation and side")
             + _note("Mean Elo rating of each generation's tasks in the intergenerational "
                     f"tournament{played}: every task of the analysed generations of one side "
@@ -269,12 +392,12 @@ def _coverage_section(folder: Path, analyses: list[dict[str, Any]], names: list[
                          [("coverage", "coverage"), ("qd_score", "QD-score")])
     if name is None:
         return _note("No coverage: the tournament has no valid duel with a behaviour.")
-    grid = analyses[0].get("grid") or {}
+    grid = _dict(analyses[0].get("grid"))
     if "bin_size" in grid:
-        where = (f"square cells of side {grid['bin_size']:g} on the raw 2-D descriptor (it is "
-                 "2-D, so no PCA is needed)")
+        where = (f"square cells of side {num(grid['bin_size'], '{:g}')} on the raw 2-D "
+                 "descriptor (it is 2-D, so no PCA is needed)")
     else:
-        bins = grid.get("bins", 100)
+        bins = num(grid.get("bins", 100))
         where = (f"a {bins}&times;{bins} grid over the 2-D PCA of all tournament behaviours, "
                  "min&ndash;max scaled")
     return (_img(name, "coverage and QD-score per generation")
@@ -308,18 +431,16 @@ def _measure_table(analysis: dict[str, Any], cols: list[tuple[str, str, str]]) -
     """An HTML table: one row per (side, generation), one column per measure."""
     rows = []
     for side in (RED, BLUE):
-        gens = sorted({g for key, _, _ in cols for g in _series(analysis, key, side)[0]})
+        series = {key: dict(zip(*_series(analysis, key, side), strict=True))
+                  for key, _, _ in cols}
+        gens = sorted({g for values in series.values() for g in values})
         for g in gens:
-            cells = []
-            for key, _, fmt in cols:
-                v = ((analysis.get(key) or {}).get(side) or {}).get(str(g))
-                ok = v is not None and np.isfinite(v)
-                cells.append(f"<td>{fmt.format(v) if ok else '&ndash;'}</td>")
-            row = f'<tr><td>{g}</td><td class="{side}">{side}</td>{"".join(cells)}</tr>'
+            cells = [f"<td>{num(series[key].get(g), fmt)}</td>" for key, _, fmt in cols]
+            row = f'<tr><td>{esc(g)}</td><td class="{side}">{side}</td>{"".join(cells)}</tr>'
             rows.append((g, row))
     if not rows:
         return ""
-    head = "".join(f"<th>{html.escape(label)}</th>" for _, label, _ in cols)
+    head = "".join(f"<th>{esc(label)}</th>" for _, label, _ in cols)
     body = "".join(r for _, r in sorted(rows, key=lambda x: x[0]))
     return (f'<details><summary>numbers</summary><table><tr><th>generation</th><th>side</th>'
             f"{head}</tr>{body}</table></details>")
@@ -332,13 +453,14 @@ def _pca_section(folder: Path, store: RunStore, analysis: dict[str, Any]) -> str
         # one point per duel, or each side's own (a per-side descriptor)
         side_points = {side: tournament_points(store, side) for side in (RED, BLUE)}
     except AnalysisError as exc:
-        return _note(f"No points: {html.escape(str(exc))}.")
+        return _note(f"No points: {esc(exc)}.")
     xy = side_points[RED]["xy"]
     if not len(xy):
         return _note("No valid duel with a behaviour in the tournament.")
     pca = analysis.get("pca")
     if pca:
-        ratio = list(pca.get("explained_variance_ratio") or [np.nan, np.nan]) + [np.nan] * 2
+        ratio = _dict(pca).get("explained_variance_ratio")
+        ratio = [_float(v) for v in (ratio if isinstance(ratio, list) else [])] + [np.nan] * 2
         labels = [f"PC{i + 1} ({100 * ratio[i]:.0f}% of variance)" for i in range(2)]
         what = ("the 2-D PCA of the behaviours of every duel of the intergenerational "
                 f"tournament (the two components explain {100 * ratio[0]:.0f}% and "
@@ -411,7 +533,7 @@ def _archive_section(folder: Path, store: RunStore) -> str:
         filled = int(np.isfinite(grid).sum())
         ax.set(xlabel="descriptor 1", ylabel="descriptor 2",
                title=f"generation {g} ({side}): {len(elites)} elites")
-        texts.append(f"generation {g} ({side}): {len(elites)} elites of "
+        texts.append(f"generation {esc(g)} ({side}): {len(elites)} elites of "
                      f"{len({e[0] for e in elites})} tasks fill {filled} of "
                      f"{ARCHIVE_BINS * ARCHIVE_BINS} bins")
     name = _save(fig, folder, "archive.png")
@@ -430,11 +552,12 @@ def _best_final_task(store: RunStore, analysis: dict[str, Any]) -> tuple[int, st
         return None
     g = max(gens)
     tasks = store.tasks(g)
-    ratings = analysis.get("ratings") or {}
-    rated = [(ratings[str(t)], t) for t in tasks if str(t) in ratings]
+    ratings = _dict(analysis.get("ratings"))
+    rated = [(elo, t) for elo, t in ((_float(ratings.get(str(t))), t) for t in tasks)
+             if np.isfinite(elo)]
     if rated:
         elo, best = max(rated)
-        return best, f"the highest Elo ({elo:.0f}) among generation {g}'s tasks"
+        return best, f"the highest Elo ({elo:.0f}) among generation {esc(g)}'s tasks"
     side = "red" if store.solution(tasks[0])["side"] == RED else "blue"
     means = []
     for t in tasks:
@@ -443,7 +566,8 @@ def _best_final_task(store: RunStore, analysis: dict[str, Any]) -> tuple[int, st
             (g, t)).fetchone()
         means.append((row[0] if row[0] is not None else -np.inf, t))
     fit, best = max(means)
-    return best, f"the best mean fitness ({fit:.3g}) in generation {g}'s tournament"
+    return best, f"the best mean fitness ({num(fit, '{:.3g}')}) in generation {esc(g)}'s " \
+                 "tournament"
 
 
 def _lineage_section(folder: Path, store: RunStore, analysis: dict[str, Any]) -> str:
@@ -522,16 +646,17 @@ def _lineage_section(folder: Path, store: RunStore, analysis: dict[str, Any]) ->
             genome = "[" + ", ".join(f"{x:.3f}" for x in n["genome"]) + "]"
         parents = ", ".join(map(str, n["parents"])) or "random"
         body.append(
-            f'<tr><td>{n["id"]}</td><td class="{n["side"]}">{n["side"]}</td>'
-            f'<td>{n["generation"]}</td><td>{html.escape(parents)}</td>'
-            f'<td><code>{html.escape(n["digest"])}</code></td>'
-            f"<td><code>{html.escape(genome)}</code></td></tr>")
+            f'<tr><td>{esc(n["id"])}</td><td class="{esc(n["side"])}">{esc(n["side"])}</td>'
+            f'<td>{esc(n["generation"])}</td><td>{esc(parents)}</td>'
+            f'<td><code>{esc(n["digest"])}</code></td>'
+            f"<td><code>{esc(genome)}</code></td></tr>")
     table = ("<table><tr><th>id</th><th>side</th><th>generation</th><th>parents</th>"
              "<th>digest</th><th>genome</th></tr>" + "".join(body) + "</table>")
     return (_img(name, "lineage chart")
-            + _note(f"Solution #{best} (created in generation {by_id[best]['generation']}), "
+            + _note(f"Solution #{esc(best)} (created in generation "
+                    f"{esc(by_id[best]['generation'])}), "
                     f"{why}, has {len(nodes) - 1} ancestors; its ancestry spans generations "
-                    f"{', '.join(map(str, gens))} and descends from {len(origins)} random "
+                    f"{esc(', '.join(map(str, gens)))} and descends from {len(origins)} random "
                     "solutions. Each line joins a parent to its child, one step back; bands "
                     "are generations. Below, its line of first parents back to a random origin "
                     f"({len(line)} solutions); `game lineage` prints the whole ancestry.")
@@ -577,9 +702,9 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
     try:
         replayer = Replayer.from_store(store)
     except ValueError as exc:
-        return _note(f"Duels cannot be replayed here: {html.escape(str(exc))}.")
+        return _note(f"Duels cannot be replayed here: {esc(exc)}.")
     if replayer.renderer is None:
-        return _note(f"The domain <code>{html.escape(replayer.config.plugin)}</code> has no "
+        return _note(f"The domain <code>{esc(replayer.config.plugin)}</code> has no "
                      "renderer, so its duels have no video.")
     n_steps = int(replayer.evaluator.n_steps)
     steps = frame_timesteps(n_steps, min(n_steps, MAX_GIF_FRAMES))
@@ -590,18 +715,19 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
         (g, g)))
 
     def gen_of(sid: int) -> str:
-        return str(generation.get(sid, "?"))
+        return esc(generation.get(sid, "?"))
 
     cards = []
     for k, (title, d) in enumerate(_pick_duels(store.duels(g), n_videos), start=1):
         red, blue = d["red_id"], d["blue_id"]
+        shown = {"red": esc(red), "blue": esc(blue)}
         try:
             outcome, frames = replayer.render(red, blue, steps)
         except ReplayError as exc:
             cards.append(f'<figure class="duel"><figcaption><b>{title}</b>: '
-                         f"{html.escape(str(exc))}</figcaption></figure>")
+                         f"{esc(exc)}</figcaption></figure>")
             continue
-        name, still = f"duel-{k}.gif", f"duel-{k}-end.png"
+        name, still = _wrote(folder, f"duel-{k}.gif"), _wrote(folder, f"duel-{k}-end.png")
         big = upscale(frames, GIF_MIN_SIZE)
         write_video(big, folder / name, fps=fps)
         _write_png(big[-1], folder / still)
@@ -612,17 +738,19 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
                  f"{outcome.fitness_blue:.3f}, not the stored result (is the domain "
                  "deterministic, and its plugin the version of the run?)</span>")
         cards.append(
-            f'<figure class="duel"><div class="pair"><img src="{name}" alt="{html.escape(title)}">'
+            f'<figure class="duel"><div class="pair"><img src="{name}" alt="{esc(title)}">'
             f'<img src="{still}" alt="last step of the duel"></div>'
             f"<figcaption><b>{title}</b><br>"
-            f'<span class="red">red #{red}</span> (generation {gen_of(red)}) vs '
-            f'<span class="blue">blue #{blue}</span> (generation {gen_of(blue)})<br>'
-            f"fitness red {d['fitness_red']:.3f}, blue {d['fitness_blue']:.3f}; {check}<br>"
-            f"<code>game replay DIR --red {red} --blue {blue} --out duel.mp4</code>"
+            f'<span class="red">red #{shown["red"]}</span> (generation {gen_of(red)}) vs '
+            f'<span class="blue">blue #{shown["blue"]}</span> (generation {gen_of(blue)})<br>'
+            f"fitness red {num(d['fitness_red'], '{:.3f}')}, blue "
+            f"{num(d['fitness_blue'], '{:.3f}')}; {check}<br>"
+            f"<code>game replay DIR --red {shown['red']} --blue {shown['blue']} "
+            "--out duel.mp4</code>"
             "</figcaption></figure>")
     if not cards:
-        return _note(f"Generation {g}'s tournament has no valid duel to replay.")
-    return (_note(f"Duels of the last tournament (generation {g}: its new tasks against the "
+        return _note(f"Generation {esc(g)}'s tournament has no valid duel to replay.")
+    return (_note(f"Duels of the last tournament (generation {esc(g)}: its new tasks against the "
                   f"previous ones), re-simulated from the run store with the run's duel seed "
                   f"and rendered at {len(steps)} of {n_steps} steps, {fps:.1f} frames per "
                   "second; beside each animation, its last step.")
@@ -644,10 +772,12 @@ def _compare_section(folder: Path, runs: Sequence[RunStore], analyses: list[dict
         cells = []
         for key, fmt in (("elo", "{:.0f}"), ("coverage", "{:.3f}"), ("qd_score", "{:.3f}")):
             vals = [_last(analysis, key, s) for s in (RED, BLUE)]
-            cells.append(" / ".join(fmt.format(v) if v is not None else "&ndash;" for v in vals))
-        gens = analysis.get("generations", {})
-        n = max([0, *gens.get("red", []), *gens.get("blue", [])])
-        body.append(f"<tr><td>{html.escape(name)}</td><td>{html.escape(diff or 'none')}</td>"
+            cells.append(" / ".join(num(v, fmt) for v in vals))
+        gens = _dict(analysis.get("generations"))
+        listed = [g for side in ("red", "blue") for g in
+                  (gens.get(side) if isinstance(gens.get(side), list) else [])]
+        n = max([0, *(g for g in map(_int, listed) if g is not None)])
+        body.append(f"<tr><td>{esc(name)}</td><td>{esc(diff or 'none')}</td>"
                     f"<td>{n}</td><td>{cells[0]}</td><td>{cells[1]}</td><td>{cells[2]}</td></tr>")
     own = ("<h3>Each run's own analysis</h3><table>" + head + "".join(body) + "</table>"
            + _note("The curves of every run are in the plots above, this run first (thicker "
@@ -657,7 +787,7 @@ def _compare_section(folder: Path, runs: Sequence[RunStore], analyses: list[dict
     try:
         result = compare(list(runs), names, **{k: v for k, v in play.items() if v is not None})
     except AnalysisError as exc:
-        return own + _note(f"No round-robin between the runs: {html.escape(str(exc))}.")
+        return own + _note(f"No round-robin between the runs: {esc(exc)}.")
     elo = result["elo"]
     fig = _figure(max(5.0, 1.3 * len(names) + 2.0), 3.6)
     ax = fig.subplots()
@@ -672,8 +802,8 @@ def _compare_section(folder: Path, runs: Sequence[RunStore], analyses: list[dict
     name = _save(fig, folder, "compare-elo.png")
     one_variant = len(result["variants"]) == 1
     rows = "".join(
-        f"<tr><td>{html.escape(r['run'])}</td>"
-        f"<td>{'one variant' if one_variant else html.escape(r['variant'])}</td>"
+        f"<tr><td>{esc(r['run'])}</td>"
+        f"<td>{'one variant' if one_variant else esc(r['variant'])}</td>"
         f"<td>{r['elo_mean']:.0f}</td><td>{r['elo_median']:.0f}</td>"
         f"<td>{r['coverage_red']:.3f} / {r['coverage_blue']:.3f}</td>"
         f"<td>{r['qd_score_red']:.3f} / {r['qd_score_blue']:.3f}</td></tr>"
@@ -681,7 +811,7 @@ def _compare_section(folder: Path, runs: Sequence[RunStore], analyses: list[dict
     table = ("<table><tr><th>run</th><th>variant</th><th>Elo mean</th><th>Elo median</th>"
              "<th>coverage red / blue</th><th>QD-score red / blue</th></tr>" + rows + "</table>")
     tests = "".join(
-        f"<tr><td>{html.escape(t['a'])}</td><td>{html.escape(t['b'])}</td><td>{t['u']:.1f}</td>"
+        f"<tr><td>{esc(t['a'])}</td><td>{esc(t['b'])}</td><td>{t['u']:.1f}</td>"
         f"<td>{t['p']:.3g}</td><td>{t['p_bonferroni']:.3g}</td></tr>"
         for t in result["mann_whitney"])
     tests = ("<table><tr><th>variant</th><th>against</th><th>U</th><th>p</th>"
@@ -726,22 +856,23 @@ def _run_section(store: RunStore) -> str:
     items += [(f"components.{k}", v) for k, v in (config.get("components") or {}).items()]
     items += [(f"domain.{k}", v) for k, v in (config.get("domain") or {}).items()]
     items += [(f"descriptor.{k}", v) for k, v in (config.get("descriptor") or {}).items()]
-    pairs = [f"<th>{html.escape(k)}</th><td>{html.escape(json.dumps(v))}</td>" for k, v in items]
+    pairs = [f"<th>{esc(k)}</th><td>{esc(json.dumps(v))}</td>" for k, v in items]
     settings = "".join(f"<tr>{''.join(pairs[i : i + 3])}</tr>" for i in range(0, len(pairs), 3))
-    versions = ", ".join(f"{html.escape(k)} {html.escape(str(v))}"
+    versions = ", ".join(f"{esc(k)} {esc(v)}"
                          for k, v in summary["versions"].items()) or "not recorded"
 
-    def num(v: Any) -> str:
-        return "&ndash;" if v is None else f"{v:.3f}" if isinstance(v, float) else str(v)
+    def fit(v: Any) -> str:
+        return num(v, "{:.3f}" if isinstance(v, float) else "{}")
 
     gens = "".join(
-        f'<tr><td>{g["generation"]}</td><td class="{g["side"]}">{g["side"]}</td>'
-        f'<td>{g["phase"]}</td><td>{len(g["tasks"])}</td><td>{num(g["num_elites"])}</td>'
-        f'<td>{num(g["best_fitness"])}</td><td>{num(g["mean_fitness"])}</td>'
-        f'<td>{g["evaluations"]}</td><td>{g["invalid"]}</td><td>{g["tournament_duels"]}</td></tr>'
+        f'<tr><td>{esc(g["generation"])}</td><td class="{esc(g["side"])}">{esc(g["side"])}</td>'
+        f'<td>{esc(g["phase"])}</td><td>{len(g["tasks"])}</td><td>{fit(g["num_elites"])}</td>'
+        f'<td>{fit(g["best_fitness"])}</td><td>{fit(g["mean_fitness"])}</td>'
+        f'<td>{num(g["evaluations"])}</td><td>{num(g["invalid"])}</td>'
+        f'<td>{num(g["tournament_duels"])}</td></tr>'
         for g in summary["generations"])
-    return (f'<p>Run <code>{html.escape(str(store.path.parent))}</code>: status '
-            f'<b>{html.escape(str(summary["status"]))}</b>; versions: {versions}.</p>'
+    return (f'<p>Run <code>{esc(store.path.parent)}</code>: status '
+            f'<b>{esc(summary["status"])}</b>; versions: {versions}.</p>'
             "<table><tr><th>gen</th><th>side</th><th>phase</th><th>tasks</th><th>elites</th>"
             "<th>best fitness</th><th>mean fitness</th><th>evaluations</th><th>invalid</th>"
             "<th>tournament duels</th></tr>" + gens + "</table>"
@@ -780,17 +911,17 @@ footer { margin-top: 3em; color: #777; font-size: 0.85em; }
 def _page(store: RunStore, sections: list[tuple[str, str, str]]) -> str:
     config = store.meta("config")
     title = f"GAME report: {store.path.parent.name} ({config.get('plugin', '?')})"
-    nav = "".join(f'<a href="#{a}">{html.escape(t)}</a>' for a, t, _ in sections)
-    body = "".join(f'<section id="{a}"><h2>{html.escape(t)}</h2>{content}</section>'
+    nav = "".join(f'<a href="#{a}">{esc(t)}</a>' for a, t, _ in sections)
+    body = "".join(f'<section id="{a}"><h2>{esc(t)}</h2>{content}</section>'
                    for a, t, content in sections)
     return (
         "<!DOCTYPE html>\n"
-        f'<html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>'
+        f'<html lang="en"><head><meta charset="utf-8"><title>{esc(title)}</title>'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
         f"<style>{CSS}</style></head><body>"
-        f"<header><h1>{html.escape(title)}</h1><nav>{nav}</nav></header>"
+        f"<header><h1>{esc(title)}</h1><nav>{nav}</nav></header>"
         f"{body}"
-        f"<footer>Written by game-core {html.escape(__version__)} on "
+        f"<footer>Written by game-core {esc(__version__)} on "
         f"{time.strftime('%Y-%m-%d %H:%M')} from the run store alone.</footer>"
         "</body></html>\n"
     )

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import click
 
+from ..cliutil import SOLUTION_ID, FiniteRange
 from ..store import RunStore
 
 
@@ -23,6 +24,30 @@ def _user_errors() -> tuple[type[Exception], ...]:
     return (*USER_ERRORS, AnalysisError, ReplayError, ReportError)
 
 
+#: bounds of ``game replay``'s options: frames per second (GIF keeps hundredths of a second),
+#: the side of an enlarged frame, and the memory the enlarged frames may take
+MIN_FPS, MAX_FPS = 0.1, 100.0
+MAX_FRAME_SIDE = 4096
+MAX_VIDEO_BYTES = 2**31
+
+
+def check_scale(shape: tuple[int, ...], scale: int) -> None:
+    """Refuse a ``--scale`` whose frames (``shape`` ``(T, H, W, 3)`` before it) would be more
+    than :data:`MAX_FRAME_SIDE` pixels a side or take more than :data:`MAX_VIDEO_BYTES`."""
+    from .replay import ReplayError
+
+    t, h, w = (int(x) for x in shape[:3])
+    if max(h, w) * scale > MAX_FRAME_SIDE:
+        most = max(1, MAX_FRAME_SIDE // max(h, w, 1))
+        raise ReplayError(f"--scale {scale} makes frames of {w * scale}x{h * scale} pixels; at "
+                          f"most {MAX_FRAME_SIDE} a side: use --scale {most} or less")
+    size = t * h * w * 3 * scale * scale
+    if size > MAX_VIDEO_BYTES:
+        raise ReplayError(f"--scale {scale} makes {t} frames of {w * scale}x{h * scale} pixels, "
+                          f"{size / 2**30:.1f} GiB; at most {MAX_VIDEO_BYTES / 2**30:.0f} GiB: "
+                          "use a smaller --scale")
+
+
 def _fail(message: str) -> None:
     from ..cli import fail
 
@@ -31,13 +56,16 @@ def _fail(message: str) -> None:
 
 @click.command()
 @click.argument("directory", type=click.Path(file_okay=False))
-@click.option("--red", "red_id", type=int, required=True, help="Id of the Red solution.")
-@click.option("--blue", "blue_id", type=int, required=True, help="Id of the Blue solution.")
+@click.option("--red", "red_id", type=SOLUTION_ID, required=True, help="Id of the Red solution.")
+@click.option("--blue", "blue_id", type=SOLUTION_ID, required=True,
+              help="Id of the Blue solution.")
 @click.option("--out", required=True, type=click.Path(dir_okay=False),
               help="Video file to write: FILE.gif or FILE.mp4.")
-@click.option("--fps", type=float, default=10.0, show_default=True, help="Frames per second.")
-@click.option("--scale", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Enlarge frames this many times (nearest pixel).")
+@click.option("--fps", type=FiniteRange(MIN_FPS, MAX_FPS), default=10.0, show_default=True,
+              help="Frames per second.")
+@click.option("--scale", type=click.IntRange(1, MAX_FRAME_SIDE), default=1, show_default=True,
+              help=f"Enlarge frames this many times (nearest pixel), to at most "
+                   f"{MAX_FRAME_SIDE} pixels a side.")
 def replay(directory, red_id, blue_id, out, fps, scale) -> None:
     """Re-simulate a duel of a run (deterministic) and write it as a video.
 
@@ -51,6 +79,7 @@ def replay(directory, red_id, blue_id, out, fps, scale) -> None:
         store = RunStore.open(directory, mode="read")
         outcome, frames = Replayer.from_store(store).render(red_id, blue_id)
         if scale > 1:
+            check_scale(frames.shape, scale)
             frames = frames.repeat(scale, axis=1).repeat(scale, axis=2)
         write_video(frames, out, fps=fps)
     except _user_errors() as exc:
@@ -69,7 +98,7 @@ def replay(directory, red_id, blue_id, out, fps, scale) -> None:
               help="Another run to compare with this one, repeatable.")
 @click.option("--out", type=click.Path(),
               help="Page to write (FILE.html) or its folder (default DIRECTORY/report).")
-@click.option("--videos", type=click.IntRange(min=0), default=3, show_default=True,
+@click.option("--videos", type=click.IntRange(0, 100), default=3, show_default=True,
               help="How many duels of the last tournament to replay as GIFs.")
 @click.option("--executor", default="serial", show_default=True,
               help="How duels are played when a run is not analysed yet, and for --compare.")

@@ -73,16 +73,21 @@ def parse_generations(text: str | None, n_gen: int) -> list[int]:
         try:
             if "-" in part:
                 a, b = (int(x) for x in part.split("-", 1))
-                out.update(range(a, b + 1))
             else:
-                out.add(int(part))
+                a = b = int(part)
         except ValueError:
             raise AnalysisError(f"cannot read generations {text!r}; write e.g. 1-10 or 2,4,6") \
                 from None
-    bad = sorted(g for g in out if not 0 <= g <= n_gen)
-    if bad:
-        raise AnalysisError(f"generation {bad[0]} is out of range: the run has generations 0 to "
-                            f"{n_gen}")
+        # bounded before anything is allocated: "1-1000000000" names generations the run
+        # does not have
+        if not (0 <= a <= n_gen and 0 <= b <= n_gen):
+            first = a if not 0 <= a <= n_gen else n_gen + 1  # the first it does not have
+            raise AnalysisError(f"generation {first} is out of range: the run has generations "
+                                f"0 to {n_gen}")
+        if a > b:
+            raise AnalysisError(f"generations {part!r} is an empty range; write the first "
+                                "generation first, e.g. 1-10")
+        out.update(range(a, b + 1))
     return sorted(out)
 
 
