@@ -9,8 +9,8 @@ import sqlite3
 import pytest
 from click.testing import CliRunner
 from game import plugins
-from game.analysis.report_cli import MAX_FRAME_SIDE, check_scale
 from game.analysis.replay import ReplayError
+from game.analysis.report_cli import MAX_FRAME_SIDE, check_scale
 from game.cli import cli
 from game.testing import make_run
 

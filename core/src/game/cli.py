@@ -213,7 +213,9 @@ def show(directory, as_json) -> None:
     finally:
         store.close()
     if as_json:
-        click.echo(json.dumps(summary, indent=2))
+        from .cliutil import json_text
+
+        click.echo(json_text(summary))
         return
     from .summary import print_summary
 
