@@ -483,7 +483,7 @@ class RunStore:
                 try:
                     return cls._open_writer(path, command)
                 except _OldSchema as exc:
-                    reason = str(exc)
+                    reason = f"{path} {exc}"
             store = cls._open_reader(path)
             store.read_only_reason = reason
             return store
@@ -496,7 +496,7 @@ class RunStore:
         try:
             return cls._open_writer(path, command)
         except _OldSchema as exc:
-            raise StoreError(f"{path}: {exc}") from None
+            raise StoreError(f"{path} {exc}") from None
 
     @staticmethod
     def _unwritable(path: Path) -> str | None:
