@@ -63,6 +63,9 @@ BAD = [
     (["replay", "RUN", "--red", str(2**70), "--blue", "2", "--out", "x.gif"], "--red"),
     # report
     (["report", "RUN", "--videos", "1000000"], "--videos"),
+    # an executor no plugin registered, though the duels are all stored already
+    (["analyze", "RUN", "--executor", "nope"], "unknown executor 'nope'"),
+    (["report", "RUN", "--executor", "nope"], "unknown executor 'nope'"),
 ]
 
 

@@ -6,7 +6,8 @@ output and option types that refuse what would silently give a wrong answer.
   ``Infinity`` that Python's :mod:`json` writes by default and strict parsers refuse.
 - :class:`FiniteRange`: ``click.FloatRange`` that also refuses ``nan`` (which compares false
   with every bound, so ``FloatRange`` lets it through) and infinities; :data:`SOLUTION_ID`
-  and :data:`MAX_INT`: ids and seeds the run store can hold.
+  and :data:`MAX_INT`: ids and seeds the run store can hold; :func:`known_executor`: the
+  ``--executor`` callback.
 """
 
 from __future__ import annotations
@@ -48,6 +49,19 @@ def finite(data: Any) -> Any:
 def json_text(data: Any, indent: int | None = 2) -> str:
     """``data`` as strict JSON text: non-finite floats are ``null`` (see :func:`finite`)."""
     return json.dumps(finite(data), indent=indent, allow_nan=False)
+
+
+def known_executor(ctx: click.Context, param: click.Parameter, value: str) -> str:
+    """A click callback for ``--executor``: a name no loaded plugin registered is refused
+    with one line, before anything is opened or played."""
+    from .errors import PluginError, one_line
+    from .plugins import registry
+
+    try:
+        registry().get("executors", value)
+    except PluginError as exc:
+        raise click.BadParameter(one_line(exc), ctx, param) from None
+    return value
 
 
 class FiniteRange(click.FloatRange):

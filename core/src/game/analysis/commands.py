@@ -6,7 +6,7 @@ import json
 
 import click
 
-from ..cliutil import MAX_INT, SOLUTION_ID, FiniteRange, json_text
+from ..cliutil import MAX_INT, SOLUTION_ID, FiniteRange, json_text, known_executor
 from ..store import RunStore, StoreError
 from .tournament import AnalysisError
 
@@ -74,7 +74,8 @@ def _grid_and_executor_options(command):
         click.option("--bin-size", type=FiniteRange(MIN_BIN_SIZE, 1.0), default=0.1,
                      show_default=True,
                      help="Cell side for 2-D descriptors (binned on their raw values, in [0, 1])."),
-        click.option("--executor", default="serial", show_default=True),
+        click.option("--executor", default="serial", show_default=True,
+                     callback=known_executor),
         click.option("--workers", type=click.IntRange(min=1)),
     )):
         command = option(command)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import click
 
-from ..cliutil import SOLUTION_ID, FiniteRange
+from ..cliutil import SOLUTION_ID, FiniteRange, known_executor
 from ..store import RunStore
 
 
@@ -100,7 +100,7 @@ def replay(directory, red_id, blue_id, out, fps, scale) -> None:
               help="Page to write (FILE.html) or its folder (default DIRECTORY/report).")
 @click.option("--videos", type=click.IntRange(0, 100), default=3, show_default=True,
               help="How many duels of the last tournament to replay as GIFs.")
-@click.option("--executor", default="serial", show_default=True,
+@click.option("--executor", default="serial", show_default=True, callback=known_executor,
               help="How duels are played when a run is not analysed yet, and for --compare.")
 @click.option("--workers", type=click.IntRange(min=1),
               help="Worker processes for --executor process (default: one per core).")
