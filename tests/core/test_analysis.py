@@ -82,6 +82,39 @@ def test_coverage_and_qd_score_keep_the_best_per_cell():
     assert cov == 0.02 and qd == pytest.approx((0.6 + 1.0) / 100)
 
 
+def _two_by_two_tournament():
+    from game.analysis.tournament import Tournament
+
+    return Tournament(red_ids=np.array([1, 2]), blue_ids=np.array([3, 4]),
+                      red_gens={1: np.array([0, 1])}, blue_gens={2: np.array([0, 1])},
+                      fitness_red=np.zeros((2, 2)), fitness_blue=np.zeros((2, 2)),
+                      valid=np.ones((2, 2), bool), features=np.empty((2, 2), object))
+
+
+def test_side_measures_divide_by_every_cell_of_the_grid():
+    from game.analysis import side_measures
+
+    t = _two_by_two_tournament()
+    s = np.array([[0.2, 0.6], [1.0, 0.4]])  # Red's score in duel (red row, blue column)
+    xy = np.array([[[0.01, 0.01], [0.02, 0.02]], [[0.55, 0.55], [0.99, 0.99]]])
+    # PCA grid, 10 x 10 = 100 cells: the duels fall in cells 0, 0, 55 and 99, so 3 of 100 are
+    # occupied. Red's elites: cell 0 max(0.2, 0.6), cell 55 1.0, cell 99 0.4 -> QD 2.0 / 100.
+    # Blue scores 1 - s: cell 0 max(0.8, 0.4), cell 55 0.0, cell 99 0.6 -> QD 1.4 / 100.
+    out = side_measures(t, s, {"red": xy, "blue": xy}, False, 10, 0.1)
+    assert out["coverage"] == {"red": {"1": pytest.approx(0.03)},
+                               "blue": {"2": pytest.approx(0.03)}}
+    assert out["qd_score"] == {"red": {"1": pytest.approx(0.02)},
+                               "blue": {"2": pytest.approx(0.014)}}
+    # the paper's 100 x 100 grid: cells (1, 1), (2, 2), (55, 55), (99, 99), 4 of 10 000
+    out = side_measures(t, s, {"red": xy, "blue": xy}, False, 100, 0.1)
+    assert out["coverage"]["red"]["1"] == pytest.approx(4 / 10_000)
+    # raw 2-D behaviours on cells of side 0.25 over [0, 1]^2: 4 x 4 = 16 cells; the points
+    # fall in cells (0, 0), (0, 0), (2, 2), (3, 3): 3 of 16
+    out = side_measures(t, s, {"red": xy, "blue": xy}, True, 100, 0.25)
+    assert out["coverage"]["red"]["1"] == pytest.approx(3 / 16)
+    assert out["qd_score"]["red"]["1"] == pytest.approx(2.0 / 16)
+
+
 def test_novelty_counts_ranking_vectors_not_seen_before():
     # rows: tasks; generation 1 = rows 0, 1; generation 3 = rows 2 (same ranking as row 0), 3
     s = np.array([[0.9, 0.1, 0.5], [0.1, 0.9, 0.5], [0.8, 0.2, 0.4], [0.5, 0.5, 0.9]])

@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 TOL = 1e-5  # float32 rounding between matrix-vector (archive) and matrix-matrix (distances)
-PROPS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+PROPS = settings()  # the profile decides (tests/conftest.py): max_examples, deadline, seed
 
 
 # ------------------------------------------------------------------------------------ helpers

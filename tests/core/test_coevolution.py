@@ -95,6 +95,51 @@ def test_candidates_are_random_until_n_init_elites_then_varied(tmp_path):
             assert store.solution(parent) is not None
 
 
+@pytest.mark.parametrize(("batch_size", "n_random"), [(1, 10), (4, 12)])
+def test_exactly_the_candidates_made_below_n_init_elites_are_random(tmp_path, batch_size,
+                                                                     n_random):
+    # 2 tasks of 20 cells: until a task holds 20 cells every (always valid) Blotto duel founds
+    # a cell, so after k candidates the multi-task archive holds exactly k elites. With
+    # n_init = 10 and one candidate per batch, candidates 1-10 are made while it holds 0-9
+    # elites (random), the 11th on sees 10 (varied). With batches of 4, a batch is made from
+    # the state at its start: 0, 4, 8 elites (random, 12 candidates), then 12 (varied).
+    store = run(tmp_path, n_gen=1, n_task=2, n_cell=20, n_init=10, budget=40,
+                batch_size=batch_size, store_all=True)
+    rows = store.conn.execute(
+        "SELECT s.parents, e.valid, e.status FROM solutions s JOIN evaluations e "
+        "ON e.solution_id = s.id WHERE s.generation = 1 ORDER BY s.id").fetchall()
+    assert len(rows) == 40 and all(valid and status == 2 for _, valid, status in rows[:n_random])
+    random = [p == "[]" for p, _, _ in rows]
+    assert random == [True] * n_random + [False] * (40 - n_random)
+
+
+def test_parents_are_drawn_from_the_elites_of_every_task(tmp_path):
+    # parents are two elites drawn uniformly from the whole multi-task archive: with 5 tasks a
+    # parent comes from another task's archive than its child's 4 times in 5 (about; the
+    # archives fill unevenly), never from one archive only
+    store = run(tmp_path, n_gen=1, n_task=5, n_cell=10, n_init=10, budget=400, batch_size=8,
+                store_all=True)
+    task = dict(store.conn.execute("SELECT solution_id, task FROM evaluations "
+                                   "WHERE generation = 1"))
+    pairs = [(task[sid], task[parent])
+             for sid, parents in store.conn.execute(
+                 "SELECT id, parents FROM solutions WHERE generation = 1")
+             for parent in __import__("json").loads(parents)]
+    assert len(pairs) > 600
+    assert {theirs for _, theirs in pairs} == set(range(5))
+    other = sum(mine != theirs for mine, theirs in pairs) / len(pairs)
+    assert 0.65 < other < 0.95, f"{other:.0%} of parents came from another task's archive"
+    # nor from one archive per batch: the 16 parents of a batch of 8 children all come from
+    # the same one of 5 archives with a probability of about 5 * 0.2^16
+    first = min(task)
+    batches = {}
+    for sid, parents in store.conn.execute("SELECT id, parents FROM solutions "
+                                           "WHERE generation = 1 AND parents != '[]'"):
+        batches.setdefault((sid - first) // 8, set()).update(
+            task[p] for p in __import__("json").loads(parents))
+    assert len(batches) > 40 and all(len(archives) > 1 for archives in batches.values())
+
+
 def test_random_preset_never_varies(tmp_path):
     store = run(tmp_path, n_gen=1, presets=("random",), store_all=True)
     parents = {p for (p,) in store.conn.execute("SELECT parents FROM solutions")}
@@ -161,6 +206,36 @@ def test_select_tasks_fills_up_when_clusters_are_empty_or_repeat_solutions():
     chosen, messages = select_tasks(elites, 3, "euclidean", "so", 0)
     assert sorted(chosen) == [7, 8, 9]
     assert any("filled the task set" in m for m in messages)
+
+
+def test_select_tasks_clusters_directions_under_cosine():
+    # two rays 20 degrees apart, a short and a long point on each: by direction (cosine,
+    # unit-normalised) the clusters are {0, 1} (0 degrees) and {2, 3} (20 degrees); by raw
+    # distance they would be the short points {0, 2} (0.35 apart) and the long ones {1, 3}
+    # (3.5 apart), 9 from the short ones
+    c, s = np.cos(np.radians(20)), np.sin(np.radians(20))
+    b = [[1, 0], [10, 0], [c, s], [10 * c, 10 * s]]
+    fitness = [0.9, 0.8, 0.1, 0.2]
+    # cosine: the fittest of each ray, 0 (0.9) and 3 (0.2); raw: 0 (0.9) and 1 (0.8)
+    for seed in range(5):
+        chosen, messages = select_tasks(_elites(b, fitness), 2, "cosine", "so", seed)
+        assert sorted(chosen) == [0, 3] and messages == []
+        chosen, _ = select_tasks(_elites(b, fitness), 2, "euclidean", "so", seed)
+        assert sorted(chosen) == [0, 1]
+
+
+def test_select_tasks_fills_up_with_the_best_remaining_elites():
+    # five elites with one behaviour: K-means finds one cluster, the fittest (id 1, 0.9) is
+    # its task; the two missing tasks are the next best, 3 (0.7) and 0 (0.5), never the worst
+    # 4 (0.3) and 2 (0.1)
+    elites = _elites([[1, 1]] * 5, [0.5, 0.9, 0.1, 0.7, 0.3])
+    chosen, messages = select_tasks(elites, 3, "euclidean", "so", 0)
+    assert chosen[0] == 1 and sorted(chosen) == [0, 1, 3]
+    assert any("filled the task set with 2 best remaining elites" in m for m in messages)
+    # mo: among equal fitness the smaller size fills first, then the lower id
+    elites = _elites([[1, 1]] * 4, [0.5, 0.5, 0.5, 0.5], size=[9, 3, 3, 1])
+    chosen, _ = select_tasks(elites, 3, "euclidean", "mo", 0)
+    assert chosen == [3, 1, 2]
 
 
 def test_select_tasks_with_too_few_elites_says_so():

@@ -102,6 +102,45 @@ def test_the_mana_descriptor_is_each_decks_cost_mean_and_std():
     np.testing.assert_allclose(b[0], np.array([rm, rs, bm, bs]) / 10, rtol=1e-6)  # tens of mana
 
 
+# a legal Mage deck, two copies of each card, costs as printed on the cards (Classic set)
+MAGE_COSTS = {"Arcane Missiles": 1, "Mirror Image": 1, "Goldshire Footman": 1,
+              "River Crocolisk": 2, "Arcane Explosion": 2, "Frostbolt": 2,
+              "Arcane Intellect": 3, "Magma Rager": 3, "Frost Nova": 3, "Oasis Snapjaw": 4,
+              "Water Elemental": 4, "Polymorph": 4, "Fireball": 4, "Stormpike Commando": 5,
+              "Flamestrike": 7}
+MAGE_MINIONS = {"Goldshire Footman", "River Crocolisk", "Magma Rager", "Oasis Snapjaw",
+                "Water Elemental", "Stormpike Commando"}
+
+
+def _mage_deck():
+    from game_hearthbreaker.cards import pool
+
+    ids = {c.name: c.id for c in pool().cards if c.supported and c.cls in ("neutral", "mage")}
+    return Deck.of("mage", [ids[name] for name in MAGE_COSTS for _ in range(2)])
+
+
+def test_deck_stats_are_the_mean_population_std_and_minion_share_by_hand():
+    # 15 costs, each twice: 1 1 1 2 2 2 3 3 3 4 4 4 4 5 7
+    # mean = 46 / 15 = 3.0667 (the median would be 3); E[x^2] = 180 / 15 = 12, so the
+    # population variance is 12 - (46/15)^2 = 2.59556 and the std 1.61107 (ddof=1 would give
+    # sqrt(2.59556 * 30 / 29) = 1.63862); minions: 6 of the 15 cards, 0.4
+    deck = _mage_deck()
+    from game_hearthbreaker.cards import pool
+
+    assert sorted(pool().by_id[c].cost for c in deck.cards) == sorted(
+        [c for c in MAGE_COSTS.values() for _ in range(2)])  # the card data agrees
+    mean, std, minions = deck_stats(deck)
+    assert mean == pytest.approx(46 / 15, abs=1e-12)
+    assert std == pytest.approx((12 - (46 / 15) ** 2) ** 0.5, abs=1e-12)
+    assert std == pytest.approx(1.61107, abs=1e-5)
+    assert minions == pytest.approx(0.4, abs=1e-12)
+    # and the Mana descriptor holds the same numbers, in tens of mana
+    (_, blue), = pairs(1, seed=4)
+    (o,) = Duels(n_duels=2).evaluate([Matchup(deck, blue, 0)])
+    np.testing.assert_allclose(Mana().describe([o], None)[0, :2], [0.30667, 0.161107],
+                               atol=1e-5)
+
+
 def test_bad_evaluator_options_are_refused():
     with pytest.raises(ValueError, match="domain.n_duels"):
         Duels(n_duels=0)

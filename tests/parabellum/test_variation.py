@@ -1,7 +1,6 @@
 """The variation operator: every operator keeps trees valid, children stay within 100 leaves."""
 
 import numpy as np
-import pytest
 from game_parabellum import trees as T
 from game_parabellum import variation as V
 from hypothesis import given, settings
@@ -59,9 +58,19 @@ def test_operators_are_drawn_with_the_papers_probabilities(monkeypatch):
     tree = T.parse("F(A(stand), A(attack closest any))")
     for _ in range(20000):
         m.vary([tree, tree], rng, "red", None)
-    share = {name: calls.count(name) / len(calls) for name in V._FUNCTIONS}
-    for name, p in V.OPERATORS:
-        assert share[name] == pytest.approx(p, abs=0.015), name
+    # the paper ("Behavior Tree as Controller"): delete 35 %, add 21 %, change 7 %, replace 7 %,
+    # crossover 30 %; written out here, never read from V.OPERATORS. Seeded, so the shares are
+    # fixed; the tolerance is 5 binomial standard deviations, sqrt(p (1 - p) / n): 0.017 for
+    # 35 %, 0.009 for 7 %, while any swap of two different probabilities moves a share >= 0.05
+    paper = {"delete": 0.35, "add": 0.21, "change": 0.07, "replace": 0.07, "crossover": 0.30}
+    n = len(calls)
+    assert n == 20000 and set(calls) == set(paper)
+    for name, p in paper.items():
+        sd = (p * (1 - p) / n) ** 0.5
+        share = calls.count(name) / n
+        assert abs(share - p) < 5 * sd, (
+            f"vary chose {name} in {share:.2%} of {n} children; the paper says {p:.0%} "
+            f"(tolerance {5 * sd:.2%})")
     assert m.n_parents == 2
 
 
