@@ -66,6 +66,8 @@ BAD = [
     # an executor no plugin registered, though the duels are all stored already
     (["analyze", "RUN", "--executor", "nope"], "unknown executor 'nope'"),
     (["report", "RUN", "--executor", "nope"], "unknown executor 'nope'"),
+    # one run twice: its picks would count twice under one name
+    (["compare", "RUN", "RUN"], "is given twice"),
 ]
 
 

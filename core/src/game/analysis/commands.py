@@ -170,8 +170,16 @@ def lineage(directory, solution_id, as_json):
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def compare(directories, top, bins, bin_size, executor, workers, as_json, quiet):
     """Compare runs: round-robin Elo of their best solutions, Mann-Whitney U, coverage."""
+    from pathlib import Path
+
+    from ..cli import fail
     from .compare import compare as run_compare
 
+    seen: dict[Path, str] = {}
+    for d in directories:  # one run twice would count its picks twice under one name
+        again = seen.setdefault(Path(d).resolve(), d)
+        if again != d or list(directories).count(d) > 1:
+            fail(f"run {d} is given twice (as {again}); compare each run once")
     stores = [open_for_analysis(d, "game compare", _open) for d in directories]
 
     def go():
@@ -186,8 +194,6 @@ def compare(directories, top, bins, bin_size, executor, workers, as_json, quiet)
     if as_json:
         click.echo(json_text(result))
         return
-    from pathlib import Path
-
     from rich import box
     from rich.console import Console
     from rich.table import Table

@@ -46,6 +46,9 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
 
     if len(stores) < 2:
         raise AnalysisError("compare needs at least two runs")
+    if len(set(names)) < len(names):
+        raise AnalysisError("compare needs distinct names for its runs, got "
+                            f"{', '.join(names)}")
     if isinstance(top, bool) or not isinstance(top, int) or top < 1:
         raise AnalysisError(f"top must be a whole number of at least 1, got {top!r}")
     check_grid(bins, bin_size)
@@ -74,8 +77,8 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
     genomes = {}
     for k, store in enumerate(stores):
         wanted = [i for side in picks.values() for (kk, i) in side if kk == k]
-        for sid, data in store.require_genomes(wanted, "a best solution").items():
-            genomes[(k, sid)] = space.from_json(data)
+        for sid, genome in store.decode_genomes(space, wanted, what="a best solution").items():
+            genomes[(k, sid)] = genome
     pairs = [(r, b) for r in picks["red"] for b in picks["blue"]]
     engine = make_executor(comps, executor, workers)
     reporter = reporter or Reporter()
