@@ -460,3 +460,20 @@ def test_an_out_where_nothing_can_be_written_is_one_line_before_anything_is_writ
     line = one_error_line(invoke("run", *SMALL, "--out", out), out)
     assert "--out" in line
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+@pytest.mark.parametrize("genome", ['"abc"', "[1, 2]", '{"a": 1}', "[-5, 1, 1, 1, 1, 1, 1, 1, 1, 1]"])
+def test_a_stored_genome_that_does_not_fit_the_domain_is_one_line(valid_run, tmp_path, genome):
+    run = copy_run(valid_run, tmp_path)
+    conn = sqlite3.connect(run / "run.sqlite")
+    red = conn.execute("SELECT solution_id FROM tasks WHERE generation = 1").fetchone()[0]
+    blue = conn.execute("SELECT solution_id FROM tasks WHERE generation = 2").fetchone()[0]
+    with conn:
+        conn.execute("UPDATE solutions SET genome = ? WHERE id = ?", (genome, red))
+    conn.close()
+    for args in (["analyze", run, "--quiet", "--robustness-seed", "3"],
+                 ["replay", run, "--red", red, "--blue", blue, "--out", tmp_path / "duel.gif"]):
+        assert f"genome of solution {red}" in one_error_line(invoke(*args), run)
+    interrupted_in_search(run)  # generation 2's search needs generation 1's tasks again
+    resumed = invoke("run", "--resume", run, "--executor", "serial", "--quiet")
+    assert f"genome of solution {red}" in one_error_line(resumed, run)

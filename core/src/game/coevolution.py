@@ -260,8 +260,7 @@ class Game:
     def _load_genomes(self, ctx: Context, ids: Sequence[int]) -> None:
         space = ctx.comps.search_space
         missing = [i for i in ids if i not in ctx.genomes]
-        for sid, data in self.store.genomes(missing).items():
-            ctx.genomes[sid] = space.from_json(data)
+        ctx.genomes.update(self.store.decode_genomes(space, missing, what="a task"))
 
     def _run(self, ctx: Context) -> None:
         cfg, store = self.config, self.store
@@ -303,8 +302,9 @@ class Game:
             if row is None or row["phase"] == "search":
                 if row is not None:  # resuming inside the search: its solutions so far
                     space = ctx.comps.search_space
-                    for sid, data in store.generation_genomes(generation).items():
-                        ctx.genomes.setdefault(sid, space.from_json(data))
+                    for sid, genome in store.decode_genomes(space,
+                                                            generation=generation).items():
+                        ctx.genomes.setdefault(sid, genome)
                 search = GenerationSearch(ctx, generation, side, previous)
                 elites = search.run()
                 seed = int(ctx.seed_sequence(generation, KMEANS).generate_state(1)[0])

@@ -692,6 +692,44 @@ class RunStore:
                                 "solutions table")
         return out
 
+    def decode_genomes(self, space: Any, ids: Iterable[int] | None = None, *,
+                       generation: int | None = None, what: str = "the run") -> dict[int, Any]:
+        """Genomes decoded by the search space ``space`` and checked with its ``validate``:
+        those of ``ids`` (each must be stored: a missing one is a damaged store), or of the
+        solutions created in ``generation``. A genome that does not decode or is not valid for
+        its side is a :class:`StoreError` naming the store (its data came from elsewhere)."""
+        if ids is not None:
+            ids = [int(i) for i in ids]
+            rows = []
+            for start in range(0, len(ids), 500):
+                chunk = ids[start : start + 500]
+                marks = ",".join("?" * len(chunk))
+                rows += self.conn.execute(
+                    f"SELECT id, side, genome FROM solutions WHERE id IN ({marks})", chunk
+                ).fetchall()
+            missing = sorted(set(ids) - {r[0] for r in rows})
+            if missing:
+                raise self._damaged(f"solution {missing[0]}, used by {what}, is not in the "
+                                    "solutions table")
+        else:
+            rows = self.conn.execute("SELECT id, side, genome FROM solutions WHERE generation = ?",
+                                     (generation,)).fetchall()
+        out: dict[int, Any] = {}
+        for sid, side, text in rows:
+            data = self._json(text, f"the genome of solution {sid}")
+            if side not in ("red", "blue"):
+                raise self._damaged(f"solution {sid} has side {side!r}, neither red nor blue")
+            try:
+                genome = space.from_json(data)
+                reason = space.validate(genome, side)
+            except Exception as exc:  # noqa: BLE001 - the domain's decoder met foreign data
+                reason = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+            if reason is not None:
+                raise self._damaged(f"the genome of solution {sid} is not a valid {side} "
+                                    f"genome of the run's domain: {reason}")
+            out[sid] = genome
+        return out
+
     def generation_genomes(self, generation: int) -> dict[int, Any]:
         """Serialised genomes of the solutions created in ``generation``."""
         return {

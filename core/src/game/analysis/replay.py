@@ -89,7 +89,7 @@ class Replayer:
                 f"solution {solution_id} is a {row['side']} solution, not {side}; "
                 f"give it as {flag}"
             )
-        return self.search_space.from_json(row["genome"])
+        return self.store.decode_genomes(self.search_space, [solution_id])[int(solution_id)]
 
     def play(self, red_id: int, blue_id: int) -> Outcome:
         """Re-simulate the duel of ``red_id`` against ``blue_id`` with the run's duel seed."""

@@ -149,8 +149,7 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
             config = attrs.evolve(config, core={**config.core, "eval_seed": seed})
         comps = build(config)
         space = comps.search_space
-        genomes = {sid: space.from_json(g) for sid, g in
-                   store.require_genomes({*red_ids, *blue_ids}, "a task").items()}
+        genomes = store.decode_genomes(space, {*red_ids, *blue_ids}, what="a task")
         engine = make_executor(comps, executor, workers)
         try:
             ctx = Context(config, comps, store, engine, reporter)
