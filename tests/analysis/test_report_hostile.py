@@ -73,6 +73,19 @@ def test_a_crafted_manifest_deletes_nothing_outside_the_folder(run, tmp_path, na
     assert (out / "folder" / "inside.txt").read_text() == "keep me too"
 
 
+def test_links_named_like_the_page_or_manifest_are_replaced_not_written_through(run, tmp_path):
+    out = tmp_path / "site"
+    out.mkdir()
+    victims = {name: tmp_path / f"victim-{name}" for name in ("index.html", MANIFEST)}
+    for name, victim in victims.items():
+        victim.write_text("keep me")
+        (out / name).symlink_to(victim)
+    report(run, out)
+    for name, victim in victims.items():
+        assert victim.read_text() == "keep me"
+        assert not (out / name).is_symlink()
+
+
 @pytest.mark.parametrize("manifest", ["not json", "[1, 2]", '{"files": "index.html"}', ""])
 def test_a_damaged_manifest_is_ignored(run, tmp_path, manifest):
     out = tmp_path / "site"

@@ -152,8 +152,8 @@ def _write_page(store: RunStore, page: Path, compare: Sequence[RunStore], videos
         say("report: comparing runs (round-robin of their best solutions)")
         sections.append(("compare", "Comparison",
                          _compare_section(folder, runs, analyses, names, play)))
-    page.write_text(_page(store, sections), encoding="utf-8")
     _wrote(folder, page.name)
+    _write_text(page, _page(store, sections))
 
 
 # -- what a report wrote: its manifest -------------------------------------------------------
@@ -169,11 +169,20 @@ def _wrote(folder: Path, name: str) -> str:
     return name
 
 
+def _write_text(path: Path, text: str) -> None:
+    """Write ``path`` through a temporary file renamed over it: a link found at ``path`` is
+    replaced, never written through (its target is left as it was)."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.unlink(missing_ok=True)
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(path)
+
+
 def _write_manifest(folder: Path, names: list[str]) -> None:
     try:
-        (folder / MANIFEST).write_text(json.dumps(
+        _write_text(folder / MANIFEST, json.dumps(
             {"written_by": f"game report (game-core {__version__})", "files": names},
-            indent=1) + "\n", encoding="utf-8")
+            indent=1) + "\n")
     except OSError:
         pass  # the page could not be written either: that error is the one to show
 
