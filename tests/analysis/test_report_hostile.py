@@ -76,7 +76,8 @@ def test_a_crafted_manifest_deletes_nothing_outside_the_folder(run, tmp_path, na
 def test_links_named_like_the_page_or_manifest_are_replaced_not_written_through(run, tmp_path):
     out = tmp_path / "site"
     out.mkdir()
-    victims = {name: tmp_path / f"victim-{name}" for name in ("index.html", MANIFEST)}
+    victims = {name: tmp_path / f"victim-{name}"
+               for name in ("index.html", MANIFEST, "elo.png", "duel-1.gif")}
     for name, victim in victims.items():
         victim.write_text("keep me")
         (out / name).symlink_to(victim)

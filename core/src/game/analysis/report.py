@@ -162,10 +162,14 @@ _WRITTEN: dict[Path, list[str]] = {}  # folder -> names written by the report be
 
 
 def _wrote(folder: Path, name: str) -> str:
-    """Note that the report being built in ``folder`` writes ``name`` there; ``name``."""
+    """Note that the report being built in ``folder`` writes ``name`` there; ``name``. A link
+    of that name is removed first, so that the file is written in the folder, never through
+    the link to its target."""
     names = _WRITTEN.get(folder)
     if names is not None and name not in names:
         names.append(name)
+    if (folder / name).is_symlink():
+        (folder / name).unlink()
     return name
 
 
