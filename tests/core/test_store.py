@@ -252,7 +252,9 @@ def test_a_stale_writer_cannot_move_the_run_back(tmp_path):
     # two writers in one process share the lock: what a writer that bypassed it could do
     a = RunStore.create(tmp_path / "run", {"config": {"plugin": "blotto"}})
     a.initial_tasks("blue", [(0, "blue", 0, "[]", "[]", 1.0, "d")], [0], 1)
-    state = {"rng": {}, "evaluations": 0, "next_id": 1, "inserts": 0}
+    state = {"rng": np.random.default_rng(0).bit_generator.state, "evaluations": 0,
+             "next_id": 1, "inserts": 0, "invalid": 0, "bootstrap": 0, "invalid_reasons": {},
+             "timings": {}}
     a.begin_generation(1, "red", state, [])
     a.checkpoint(1, {**state, "evaluations": 100, "next_id": 101, "inserts": 5}, [])
     b = RunStore.open(tmp_path / "run")
@@ -462,7 +464,8 @@ def test_an_out_where_nothing_can_be_written_is_one_line_before_anything_is_writ
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
-@pytest.mark.parametrize("genome", ['"abc"', "[1, 2]", '{"a": 1}', "[-5, 1, 1, 1, 1, 1, 1, 1, 1, 1]"])
+@pytest.mark.parametrize("genome", ['"abc"', "[1, 2]", '{"a": 1}',
+                                    "[-5, 1, 1, 1, 1, 1, 1, 1, 1, 1]"])
 def test_a_stored_genome_that_does_not_fit_the_domain_is_one_line(valid_run, tmp_path, genome):
     run = copy_run(valid_run, tmp_path)
     conn = sqlite3.connect(run / "run.sqlite")
@@ -477,3 +480,37 @@ def test_a_stored_genome_that_does_not_fit_the_domain_is_one_line(valid_run, tmp
     interrupted_in_search(run)  # generation 2's search needs generation 1's tasks again
     resumed = invoke("run", "--resume", run, "--executor", "serial", "--quiet")
     assert f"genome of solution {red}" in one_error_line(resumed, run)
+
+
+def _good_state():
+    return {"rng": np.random.default_rng(1).bit_generator.state, "evaluations": 16,
+            "invalid": 0, "bootstrap": 0, "inserts": 0, "next_id": 10 ** 6,
+            "invalid_reasons": {}, "timings": {"evaluate": 0.0}}
+
+
+CHECKPOINTS = {
+    "not-json": "{oops",
+    "a-list": "[1, 2]",
+    "no-counters": json.dumps({"rng": _good_state()["rng"]}),
+    "text-counter": json.dumps({**_good_state(), "evaluations": "16"}),
+    "negative-counter": json.dumps({**_good_state(), "next_id": -1}),
+    "no-timings": json.dumps({k: v for k, v in _good_state().items() if k != "timings"}),
+    "unknown-generator": json.dumps({**_good_state(), "rng": {"bit_generator": "system"}}),
+    "bad-generator-state": json.dumps({**_good_state(), "rng": {"bit_generator": "PCG64",
+                                                               "state": {"state": "x"}}}),
+    "object-array": json.dumps({**_good_state(), "x": {"__ndarray__": "|O", "shape": [1],
+                                                       "data": [1]}}),
+    "huge-int": '{"evaluations": 1' + "0" * 5000 + "}",
+}
+
+
+@pytest.mark.parametrize("name", sorted(CHECKPOINTS))
+def test_a_crafted_json_checkpoint_is_one_line_on_resume(valid_run, tmp_path, name):
+    run = copy_run(valid_run, tmp_path)
+    interrupted_in_search(run)
+    conn = sqlite3.connect(run / "run.sqlite")
+    with conn:
+        conn.execute("INSERT INTO checkpoints VALUES (2, 16, ?)", (CHECKPOINTS[name],))
+    conn.close()
+    resumed = invoke("run", "--resume", run, "--executor", "serial", "--quiet")
+    assert "checkpoint of generation 2" in one_error_line(resumed, run)

@@ -154,10 +154,43 @@ def _plain(value: Any) -> Any:
 
 def _unplain(d: dict[str, Any]) -> Any:
     if "__ndarray__" in d:
-        return np.array(d["data"], dtype=np.dtype(d["__ndarray__"])).reshape(d["shape"])
+        dtype = np.dtype(d["__ndarray__"])
+        if dtype.kind not in "biufc" or dtype.itemsize > 16:  # numbers only: no objects
+            raise ValueError(f"an array of dtype {dtype} in a checkpoint")
+        return np.array(d["data"], dtype=dtype).reshape(d["shape"])
     if "__tuple__" in d:
         return tuple(d["__tuple__"])
     return d
+
+
+#: the generators a checkpoint's ``rng`` may name (numpy's; default_rng makes PCG64)
+BIT_GENERATORS = ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64")
+_COUNTERS = ("evaluations", "invalid", "bootstrap", "inserts", "next_id")
+
+
+def _state_problem(state: Any) -> str | None:
+    """What is wrong with a decoded checkpoint state (None: a search can resume from it)."""
+    if not isinstance(state, dict):
+        return "is not a JSON object"
+    for key in _COUNTERS:
+        value = state.get(key)
+        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+            return f"has no valid counter {key!r}"
+    reasons, timings = state.get("invalid_reasons"), state.get("timings")
+    if not isinstance(reasons, dict) or not all(
+            isinstance(v, int) and not isinstance(v, bool) for v in reasons.values()):
+        return "has no valid invalid_reasons"
+    if not isinstance(timings, dict) or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) for v in timings.values()):
+        return "has no valid timings"
+    rng = state.get("rng")
+    if not isinstance(rng, dict) or rng.get("bit_generator") not in BIT_GENERATORS:
+        return f"names no known random generator (one of {', '.join(BIT_GENERATORS)})"
+    try:
+        getattr(np.random, rng["bit_generator"])().state = rng
+    except (TypeError, ValueError, KeyError, OverflowError) as exc:
+        return f"holds a random generator state that numpy refuses ({exc})"
+    return None
 
 
 def dump_state(state: dict[str, Any]) -> str:
@@ -848,9 +881,9 @@ class RunStore:
         except (TypeError, ValueError):
             raise self._damaged(f"the checkpoint of generation {generation} is not valid "
                                 "JSON") from None
-        if not isinstance(state, dict) or not all(
-                isinstance(state.get(k), int) for k in ("evaluations", "next_id", "inserts")):
-            raise self._damaged(f"the checkpoint of generation {generation} lacks its counters")
+        problem = _state_problem(state)
+        if problem:
+            raise self._damaged(f"the checkpoint of generation {generation} {problem}")
         return state
 
     def load_checkpoint(self, generation: int) -> dict[str, Any] | None:
