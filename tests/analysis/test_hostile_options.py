@@ -68,6 +68,9 @@ BAD = [
     (["report", "RUN", "--executor", "nope"], "unknown executor 'nope'"),
     # one run twice: its picks would count twice under one name
     (["compare", "RUN", "RUN"], "is given twice"),
+    (["report", "RUN", "--compare", "RUN"], "is given twice"),
+    # a video file name it cannot write: said before the duel is replayed
+    (["replay", "RUN", "--red", "1", "--blue", "2", "--out", "x.txt"], "unknown video extension"),
 ]
 
 

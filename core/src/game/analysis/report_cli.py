@@ -72,8 +72,11 @@ def replay(directory, red_id, blue_id, out, fps, scale) -> None:
     The duel is played again with the run's own config and duel seed, and rendered at every
     timestep by the domain's renderer.
     """
-    from .replay import Replayer, write_video
+    from .replay import VIDEO_EXTENSIONS, Replayer, write_video
 
+    if Path(out).suffix.lower() not in VIDEO_EXTENSIONS:  # before the duel is played
+        _fail(f"cannot write {Path(out).name!r}: unknown video extension "
+              f"{Path(out).suffix or '(none)'!r}; use {' or '.join(VIDEO_EXTENSIONS)}")
     store = None
     try:
         store = RunStore.open(directory, mode="read")
@@ -115,6 +118,10 @@ def report(directory, compare, out, videos, executor, workers, quiet) -> None:
 
     stores: list[RunStore] = []
     say = None
+    runs = [Path(d).resolve() for d in (directory, *compare)]
+    for k, run in enumerate(runs):
+        if run in runs[:k]:
+            _fail(f"run {(directory, *compare)[k]} is given twice; compare each run once")
     try:
         from .commands import open_for_analysis
 
