@@ -514,3 +514,44 @@ def test_a_crafted_json_checkpoint_is_one_line_on_resume(valid_run, tmp_path, na
     conn.close()
     resumed = invoke("run", "--resume", run, "--executor", "serial", "--quiet")
     assert "checkpoint of generation 2" in one_error_line(resumed, run)
+
+
+@pytest.fixture(scope="module")
+def killed_in_search(tmp_path_factory):
+    """A run killed inside generation 2's search, after a checkpoint with inserts."""
+    from game import plugins
+    from game.search import GenerationSearch
+
+    original = GenerationSearch._checkpoint
+
+    def checkpoint_then_die(self):
+        original(self)
+        if self.generation == 2 and self.counters["evaluations"] >= 64:
+            raise KeyboardInterrupt
+
+    run = tmp_path_factory.mktemp("killed") / "run"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("GAME_LOAD_PLUGINS", "game-blotto")
+        plugins.reset()
+        mp.setattr(GenerationSearch, "_checkpoint", checkpoint_then_die)
+        invoke("run", *SMALL, "--set", "checkpoint_every=32", "--out", run)
+        plugins.reset()
+    assert _checkpointed(run / "run.sqlite")
+    return run
+
+
+INSERTS = {
+    "task-out-of-range": "UPDATE inserts SET task = 999 WHERE seq = 1",
+    "negative-task": "UPDATE inserts SET task = -1 WHERE seq = 1",
+    "short-behaviour": "UPDATE inserts SET behaviour = x'00000000'",
+    "infinite-fitness": "UPDATE inserts SET fitness = 9e999 WHERE seq = 2",
+}
+
+
+@pytest.mark.parametrize("name", sorted(INSERTS))
+def test_a_crafted_insert_log_is_one_line_on_resume(killed_in_search, tmp_path, name):
+    run = copy_run(killed_in_search, tmp_path)
+    assert invoke("show", run).exit_code == 0
+    sql(run, INSERTS[name])
+    resumed = invoke("run", "--resume", run, "--executor", "serial", "--quiet")
+    assert "insert" in one_error_line(resumed, run)

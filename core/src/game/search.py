@@ -41,7 +41,7 @@ import numpy as np
 
 from .components import archive_dim, side_behaviours
 from .model import Side
-from .store import blob
+from .store import StoreError, blob
 
 if TYPE_CHECKING:
     from .coevolution import Context
@@ -60,10 +60,11 @@ class GenerationSearch:
         self.task_ids = task_ids
         cfg = ctx.config
         comps = ctx.comps
+        self.dim = archive_dim(comps.descriptor)
         self.archive = comps.archive_factory(
             n_task=len(task_ids),
             n_cell=cfg.n_cell,
-            dim=archive_dim(comps.descriptor),
+            dim=self.dim,
             metric=comps.descriptor.metric,
             fitness=cfg.fitness,
             seed=int(ctx.seed_sequence(generation, ARCHIVE).generate_state(1)[0]),
@@ -125,7 +126,17 @@ class GenerationSearch:
 
     def _replay(self) -> None:
         """Rebuild the archive from the checkpointed log of accepted inserts."""
-        rows = self.ctx.store.inserts(self.generation)
+        store = self.ctx.store
+        rows = store.inserts(self.generation)
+        n_task = len(self.task_ids)
+        for seq, (task, _, fitness, size, behaviour) in enumerate(rows):
+            if not (0 <= task < n_task and len(behaviour) == self.dim
+                    and np.isfinite([fitness, size]).all() and np.isfinite(behaviour).all()):
+                raise StoreError(
+                    f"{store.path}: the store is damaged (checkpointed insert {seq} of generation "
+                    f"{self.generation} does not fit its archive of {n_task} tasks and "
+                    f"{self.dim}-D behaviours); restore it from a copy or run the experiment "
+                    "again")
         for start in range(0, len(rows), 1024):
             chunk = rows[start : start + 1024]
             status = self.archive.add(
@@ -136,10 +147,11 @@ class GenerationSearch:
                 np.stack([r[4] for r in chunk]),
             )
             if not (status > 0).all():
-                raise RuntimeError(
-                    f"generation {self.generation}: replaying the checkpoint diverged (the "
-                    "archive rejected an insert it had accepted); the archive breaks the "
-                    "contract that a rejected insert changes nothing"
+                raise StoreError(
+                    f"{store.path}: generation {self.generation}: replaying the checkpoint "
+                    "diverged (the archive rejected an insert it had accepted): the store's "
+                    "insert log was changed, or the archive breaks the contract that a rejected "
+                    "insert changes nothing"
                 )
 
     def _bootstrap(self) -> None:
