@@ -160,3 +160,94 @@ class _open:
 
     def __exit__(self, *exc):
         self.store.close()
+
+
+# -- --scheduler is checked before anything is written, and never hangs ----------------------
+
+def _run_cli(tmp_path, *args, timeout=60):
+    """`game run --executor dask ARGS` in a subprocess: (exit status, stderr lines, out dir)."""
+    out = tmp_path / "never"
+    env = {**os.environ, "GAME_LOAD_PLUGINS": "game-blotto"}
+    done = subprocess.run([sys.executable, "-m", "game", "run", "--plugin", "blotto", "--quiet",
+                           "--executor", "dask", "--out", str(out), *args], env=env,
+                          capture_output=True, text=True, timeout=timeout)
+    return done.returncode, done.stderr.strip().splitlines(), out
+
+
+def _free_port():
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scheduler, content, message", [
+    ("missing.json", None, "--scheduler '{path}': no such scheduler file"),
+    ("sched.json", '{"id": "Scheduler-1"}',
+     "--scheduler '{path}' is not a Dask scheduler file (no \"address\" in it)"),
+    ("sched.json", "not json", "--scheduler '{path}' is not a Dask scheduler file (not JSON)"),
+    ("sched.json", '{"address": "http://127.0.0.1:8787"}',
+     "the scheduler file '{path}' holds 'http://127.0.0.1:8787' is not a Dask scheduler "
+     "address: unknown scheme 'http'"),
+    ("http://127.0.0.1:8787", None,
+     "--scheduler 'http://127.0.0.1:8787' is not a Dask scheduler address: unknown scheme "
+     "'http'; choose from: inproc, tcp, tls"),
+])
+def test_a_bad_scheduler_is_one_line_at_once_and_nothing_written(tmp_path, scheduler, content,
+                                                                 message):
+    path = scheduler if "://" in scheduler else str(tmp_path / scheduler)
+    if content is not None:
+        Path(path).write_text(content)
+    start = time.monotonic()
+    status, lines, out = _run_cli(tmp_path, "--scheduler", path)
+    assert time.monotonic() - start < 30
+    assert status == 2 and len(lines) == 1, lines
+    assert lines[0].startswith("Error: " + message.format(path=path)), lines[0]
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_a_scheduler_that_does_not_answer_times_out_in_one_line(tmp_path):
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    status, lines, out = _run_cli(tmp_path, "--scheduler", address, "--scheduler-timeout", "1")
+    assert status == 2 and len(lines) == 1, lines
+    assert lines[0].startswith(f"Error: cannot reach the Dask scheduler at {address} within "
+                               "1 s"), lines[0]
+    assert "--scheduler-timeout" in lines[0]
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_a_scheduler_without_workers_times_out_in_one_line(tmp_path):
+    sched = tmp_path / "scheduler.json"
+    dask = str(Path(sys.executable).with_name("dask"))
+    proc = subprocess.Popen([dask, "scheduler", "--scheduler-file", str(sched), "--host",
+                             "127.0.0.1", "--port", "0", "--no-dashboard"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60
+        while not sched.exists():
+            assert time.monotonic() < deadline, "the scheduler did not start"
+            time.sleep(0.1)
+        status, lines, out = _run_cli(tmp_path, "--scheduler", str(sched),
+                                      "--scheduler-timeout", "1")
+    finally:
+        _stop([proc])
+    assert status == 2 and len(lines) == 1, lines
+    assert lines[0].startswith("Error: the Dask scheduler at tcp://127.0.0.1:"), lines[0]
+    assert "has no worker after 1 s" in lines[0]
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_a_local_cluster_has_a_worker_per_core_this_process_may_use(monkeypatch):
+    from game.dask_executor import DaskExecutor
+    from game.executors import EvaluationJob
+    from game_blotto import Duel
+
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0}, raising=False)
+    monkeypatch.setattr(os, "cpu_count", lambda: 64)
+    with DaskExecutor(EvaluationJob(Duel())) as ex:
+        assert ex.workers == 1

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -86,16 +87,27 @@ def cli() -> None:
 @click.option("--scheduler", metavar="ADDRESS|FILE",
               help="With --executor dask: a running scheduler (tcp://HOST:PORT or a scheduler "
                    "file); without it a LocalCluster is started.")
+@click.option("--scheduler-timeout", "scheduler_timeout", type=click.FloatRange(min=0.1),
+              metavar="SECONDS",
+              help="With --executor dask: how long to wait for the scheduler and its first "
+                   "worker before giving up  [default: 30]")
 @click.option("--resume", type=click.Path(file_okay=False),
               help="Continue the run in this directory from its last checkpoint.")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 def run(plugin, descriptor, search_space, variation, renderer, presets, config_file, sets, seed,
-        out, executor, workers, scheduler, resume, quiet) -> None:
-    """Run GAME on a domain, or resume a run."""
+        out, executor, workers, scheduler, scheduler_timeout, resume, quiet) -> None:
+    """Run GAME on a domain, or resume a run.
+
+    SIGINT (Ctrl-C, exit status 130) and SIGTERM (what batch schedulers send, 143) stop the
+    run alike: the workers are stopped and the resume command is printed.
+    """
     from .coevolution import Game, RunError, make_executor
+    from .errors import EvaluatorError
     from .executors import ExecutorLost
 
-    options = {"scheduler": scheduler} if scheduler else {}
+    options: dict[str, Any] = {"scheduler": scheduler} if scheduler else {}
+    if scheduler_timeout is not None:
+        options["timeout"] = scheduler_timeout
     engine = None
     try:
         registry().get("executors", executor)
@@ -132,7 +144,8 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
             store = RunStore.create(out, {"config": config.to_dict(),
                                           "versions": _versions(config),
                                           "created": time.strftime("%Y-%m-%dT%H:%M:%S")})
-        store.set_meta("executor", {"name": executor, "workers": workers, **options})
+        store.set_meta("executor", {"name": executor, **options,
+                                    "workers": getattr(engine, "workers", workers)})
     except USER_ERRORS as exc:
         if engine is not None:
             engine.close()
@@ -140,27 +153,52 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
     directory = Path(resume or out)
     reporter = None if quiet else _rich_reporter(config)
     game = Game(config, store, executor=engine, reporter=reporter, comps=comps)
+    again = " ".join(["game run --resume", str(directory), "--executor", executor,
+                      *(["--scheduler", scheduler] if scheduler else [])])
+    previous = _on_sigterm(_terminate)
     try:
         if reporter is not None:
             with reporter:
                 game.run()
         else:
             game.run()
+    except ExecutorLost as exc:
+        click.echo(f"Error: {one_line(exc)}; the run is saved up to its last checkpoint: "
+                   f"continue it with `{again}`", err=True)
+        raise SystemExit(1) from None
+    except EvaluatorError as exc:
+        click.echo(f"Error: {one_line(exc)}; the run is saved up to its last checkpoint: once "
+                   f"the plugin is fixed, continue it with `{again}`", err=True)
+        raise SystemExit(1) from None
     except RunError as exc:
         click.echo(f"Error: {exc}", err=True)
         raise SystemExit(1) from None
-    except ExecutorLost as exc:
-        again = " ".join(["game run --resume", str(directory), "--executor", executor,
-                          *(["--scheduler", scheduler] if scheduler else [])])
-        click.echo(f"Error: {exc}; the run is saved up to its last checkpoint: continue it "
-                   f"with `{again}`", err=True)
-        raise SystemExit(1) from None
-    except KeyboardInterrupt:
-        click.echo(f"\ninterrupted; continue with: game run --resume {directory}", err=True)
-        raise SystemExit(130) from None
+    except KeyboardInterrupt as exc:
+        _on_sigterm(signal.SIG_IGN)  # a second SIGTERM: let the cleanup finish
+        click.echo(f"\ninterrupted; continue with: {again}", err=True)
+        raise SystemExit(143 if isinstance(exc, Terminated) else 130) from None
     finally:
         store.close()
+        _on_sigterm(previous)
     click.echo(f"run complete: {directory}")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM received: the run stops as after Ctrl-C, with exit status 143 (128 + 15)."""
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    _on_sigterm(signal.SIG_IGN)  # once: the cleanup is not interrupted again
+    raise Terminated()
+
+
+def _on_sigterm(handler: Any) -> Any:
+    """Install ``handler`` for SIGTERM (main thread only); the previous handler."""
+    import threading
+
+    if handler is None or threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, handler)
 
 
 def _versions(config: RunConfig) -> dict[str, str]:

@@ -215,13 +215,19 @@ def make_executor(comps: Components, name: str = "process", workers: int | None 
     Raises :class:`ConfigError` (one line) for an unknown executor or an option it does not
     take.
     """
-    factory = registry().get("executors", name).factory
-    job = EvaluationJob(comps.evaluator, comps.renderer if comps.timesteps else None,
-                        comps.timesteps)
+    reg = registry()
+    factory = reg.get("executors", name).factory
+    names = getattr(comps, "names", {}) or {}
+    job = EvaluationJob(
+        comps.evaluator, comps.renderer if comps.timesteps else None, comps.timesteps,
+        evaluator_name=reg.label("evaluators", names["evaluator"]) if names.get("evaluator")
+        else "",
+        renderer_name=reg.label("renderers", names["renderer"]) if names.get("renderer") else "",
+    )
     try:
         return factory(job=job, workers=workers, **options)
     except TypeError as exc:
-        given = ", ".join(f"--{k}" for k in options) or "these options"
+        given = ", ".join(f"--{k.replace('_', '-')}" for k in options) or "these options"
         raise ConfigError(f"executor {name!r} does not take {given} ({exc})") from None
 
 

@@ -100,12 +100,25 @@ class Evaluator:
         features: name -> length of the 1-D float features every valid outcome carries.
         trajectory: the kind of ``Outcome.trajectory`` it produces ("" for none).
         n_steps: the duel's number of timesteps (frames are taken at steps 1..n_steps).
+        raises_invalid: False (default): an exception from :meth:`evaluate` is a bug that
+            ends the run (one line naming the plugin). True: the evaluator may raise for a
+            duel it cannot play; the batch is then played again one duel at a time, and each
+            duel that raises becomes ``Outcome.invalid("evaluator raised Type: message")``
+            (counted and reported like any invalid outcome). Results do not change: duels are
+            deterministic, alone or in a batch.
+
+    The contract, checked where the duels are played (``game.executors.EvaluationJob``, on
+    the workers): one :class:`~game.model.Outcome` per matchup, in order; a valid outcome has
+    numeric fitnesses and every feature of :attr:`features` with its declared length; the
+    evaluator never ends the process (``sys.exit``, ``os._exit``). A broken contract ends the
+    run with one line naming the component and its distribution.
     """
 
     phenotype: ClassVar[str] = ""
     features: Mapping[str, int] = {}
     trajectory: ClassVar[str] = ""
     n_steps: int = 1
+    raises_invalid: ClassVar[bool] = False
 
     def evaluate(self, matchups: Sequence[Matchup]) -> list[Outcome]:
         """One outcome per matchup, in order; never raises for a bad duel (invalid outcome)."""

@@ -309,6 +309,8 @@ class Components:
     descriptor: Any
     archive_factory: Any
     timesteps: tuple[int, ...]
+    #: kind ("evaluator", ...) -> the chosen component's name, for error messages
+    names: dict[str, Any] = attrs.field(factory=dict)
 
 
 def build(config: RunConfig) -> Components:
@@ -355,4 +357,5 @@ def build(config: RunConfig) -> Components:
                 raise ConfigError(f"init_tasks {init!r} holds an invalid genome: {reason}")
     archive = reg.get("archives", config.core["archive"]).factory
     timesteps = tuple(frame_timesteps(made["evaluator"].n_steps, made["descriptor"].n_frames))
-    return Components(archive_factory=archive, timesteps=timesteps, **made)
+    return Components(archive_factory=archive, timesteps=timesteps,
+                      names=dict(config.components), **made)

@@ -18,19 +18,29 @@ results are those of ``serial`` and ``process``.
 
 Failures: a worker that dies mid-task costs only its tasks, which the scheduler runs again on
 another worker (Dask's own retry of tasks whose worker died); evaluation is deterministic, so
-the results do not change. A scheduler that goes away ends the run with one line
-(:class:`game.executors.ExecutorLost`); the run store keeps everything up to the last
+the results do not change. A task that kills every worker it runs on (Dask's
+``KilledWorker``), or a scheduler that goes away, ends the run with one line
+(:class:`game.errors.ExecutorLost`); the run store keeps everything up to the last
 checkpoint, and ``game run --resume DIR --executor dask --scheduler ...`` continues it.
+
+``--scheduler`` is checked before anything is written: an address must have a scheme Dask
+speaks (``tcp://``, ``tls://``, ...; ``HOST:PORT`` means ``tcp://``), a file must exist and
+be a scheduler file (JSON with an ``address``); a scheduler that does not answer, or has no
+worker, within ``timeout`` seconds (``--scheduler-timeout``, 30 by default) is one
+``Error:`` line too.
 """
 
 from __future__ import annotations
 
+import json
 import logging
-import os
+import re
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
-from .executors import EvaluationJob, ExecutorLost, limit_threads, split
+from .errors import ConfigError, EvaluatorError, ExecutorLost, GameError
+from .executors import EvaluationJob, _quote, available_cpus, limit_threads, split
 from .model import Matchup, Outcome
 
 PLUGIN_NAME = "game-evaluation-job"
@@ -59,12 +69,61 @@ def _import_distributed():
     try:
         import distributed
     except ImportError:
-        from .config import ConfigError
-
         raise ConfigError(
             "the dask executor needs Dask: pip install 'game-core[dask]'"
         ) from None
     return distributed
+
+
+def _schemes() -> list[str]:
+    """The address schemes this Dask speaks (tcp, tls, inproc, ws, wss, ucx, ...)."""
+    from distributed.comm.registry import backends
+
+    return sorted(backends)
+
+
+def _check_address(address: str, where: str) -> str:
+    """``address`` when Dask can connect to it, else a one-line :class:`ConfigError`."""
+    scheme = address.split("://", 1)[0] if "://" in address else None
+    if scheme is not None and scheme not in _schemes():
+        hint = (" (that is a web address: give the scheduler's own port, tcp://HOST:8786, not "
+                "its dashboard)" if scheme in ("http", "https") else "")
+        raise ConfigError(
+            f"{where} {address!r} is not a Dask scheduler address: unknown scheme {scheme!r}; "
+            f"choose from: {', '.join(_schemes())}{hint}"
+        )
+    return address
+
+
+def scheduler_address(scheduler: str) -> str:
+    """The address that ``--scheduler`` names: an address, or the one a scheduler file holds.
+
+    Raises a one-line :class:`ConfigError` for a file that does not exist or is not a Dask
+    scheduler file, and for an address whose scheme Dask does not speak; nothing connects.
+    """
+    if "://" in scheduler:
+        return _check_address(scheduler, "--scheduler")
+    path = Path(scheduler)
+    if not path.exists():
+        if re.fullmatch(r"\[?[\w.:-]+\]?:\d+", scheduler) and not scheduler.endswith(".json"):
+            return f"tcp://{scheduler}"  # HOST:PORT, as Dask reads it
+        raise ConfigError(
+            f"--scheduler {scheduler!r}: no such scheduler file (give the file that "
+            "`dask scheduler --scheduler-file FILE` writes, or tcp://HOST:PORT)"
+        )
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else "not JSON"
+        raise ConfigError(
+            f"--scheduler {scheduler!r} is not a Dask scheduler file ({reason})"
+        ) from None
+    address = data.get("address") if isinstance(data, dict) else None
+    if not isinstance(address, str) or not address:
+        raise ConfigError(
+            f"--scheduler {scheduler!r} is not a Dask scheduler file (no \"address\" in it)"
+        )
+    return _check_address(address, f"the scheduler file {scheduler!r} holds")
 
 
 class DaskExecutor:
@@ -72,8 +131,10 @@ class DaskExecutor:
 
     Args:
         job: the evaluation job, installed once on every worker.
-        workers: LocalCluster size (default: one worker per core); ignored with ``scheduler``.
-        scheduler: a scheduler address (``tcp://host:port``) or a scheduler file path.
+        workers: LocalCluster size (default: one worker per core this process may use);
+            ignored with ``scheduler``.
+        scheduler: a scheduler address (``tcp://host:port``) or a scheduler file path,
+            checked by :func:`scheduler_address` before anything connects.
         timeout: seconds to wait for the scheduler and for at least one worker.
     """
 
@@ -87,25 +148,38 @@ class DaskExecutor:
                 logging.getLogger(name).setLevel(logging.CRITICAL)
         self._cluster = None
         self._lost = False
+        self.job = job
+        self.client = None
+        address = None if scheduler is None else scheduler_address(scheduler)
         self.address = scheduler or "a new LocalCluster"
+        if address is not None and address != scheduler:
+            self.address = f"{address} ({scheduler})"
         try:
-            if scheduler is None:
+            if address is None:
                 self._cluster = distributed.LocalCluster(
-                    n_workers=max(1, workers or os.cpu_count() or 1), threads_per_worker=1,
+                    n_workers=max(1, workers or available_cpus()), threads_per_worker=1,
                     processes=True, host="127.0.0.1", dashboard_address=None,
                     silence_logs=logging.ERROR,
                 )
                 self.client = distributed.Client(self._cluster, timeout=timeout)
-            elif scheduler.startswith(("tcp://", "tls://", "inproc://", "ws://", "wss://")):
-                self.client = distributed.Client(scheduler, timeout=timeout)
             else:
-                self.client = distributed.Client(scheduler_file=scheduler, timeout=timeout)
+                self.client = distributed.Client(address, timeout=timeout)
+            self.client.register_plugin(_JobPlugin(job), name=PLUGIN_NAME)
         except (OSError, TimeoutError, ValueError) as exc:
-            from .config import ConfigError
-
-            raise ConfigError(f"cannot reach the Dask scheduler at {self.address}: {exc}") from None
-        self.client.register_plugin(_JobPlugin(job), name=PLUGIN_NAME)
-        self.client.wait_for_workers(1, timeout=timeout)
+            self.close()
+            raise ConfigError(
+                f"cannot reach the Dask scheduler at {self.address} within {timeout:g} s "
+                f"({_quote(exc)}); check the address, or wait longer with --scheduler-timeout"
+            ) from None
+        try:
+            self.client.wait_for_workers(1, timeout=timeout)
+        except (OSError, TimeoutError) as exc:
+            self.close()
+            raise ConfigError(
+                f"the Dask scheduler at {self.address} has no worker after {timeout:g} s "
+                f"({type(exc).__name__}); start some with `dask worker ...`, or wait longer "
+                "with --scheduler-timeout"
+            ) from None
 
     @property
     def workers(self) -> int:
@@ -120,13 +194,21 @@ class DaskExecutor:
         try:
             futures = [self.client.submit(_run_chunk, chunk, pure=False) for chunk in chunks]
             results = self.client.gather(futures)
-        except Exception as exc:
+        except GameError:
+            raise  # the job's own one-line errors (EvaluatorError), raised on a worker
+        except Exception as exc:  # noqa: BLE001 - turned into one line below
+            who = self.job.evaluator_label
+            if type(exc).__name__ == "KilledWorker":
+                raise ExecutorLost(
+                    f"a batch of {who} killed every Dask worker that ran it (a crash in native "
+                    "code, out of memory, or the process ended)"
+                ) from None
             if self._scheduler_gone(exc):
                 self._lost = True
                 raise ExecutorLost(
                     f"the Dask scheduler at {self.address} went away ({type(exc).__name__})"
                 ) from None
-            raise
+            raise EvaluatorError(f"a Dask task of {who} failed: {_quote(exc)}") from None
         return [outcome for chunk in results for outcome in chunk]
 
     def _scheduler_gone(self, exc: Exception) -> bool:
@@ -143,11 +225,13 @@ class DaskExecutor:
     def close(self) -> None:
         """Disconnect, and stop the LocalCluster if this executor started one."""
         try:
-            self.client.close(timeout=1 if self._lost else 5)
+            if self.client is not None:
+                self.client.close(timeout=1 if self._lost else 5)
         except Exception:  # noqa: BLE001 - closing a client whose scheduler is gone
             pass
         if self._cluster is not None:
             self._cluster.close(timeout=10)
+            self._cluster = None
 
     def __enter__(self) -> DaskExecutor:
         return self

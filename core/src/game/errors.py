@@ -45,6 +45,18 @@ class RunError(GameError, RuntimeError):
     exit_code = 1
 
 
+class EvaluatorError(RunError):
+    """A plugin's evaluator or renderer broke the evaluation contract (raised, ended its
+    process, returned the wrong number of outcomes, a non-numeric fitness, a declared feature
+    missing); the message names the component and its distribution. Raised where the duels are
+    played (on a worker too, and pickled back: one string argument, no custom ``__init__``)."""
+
+
+class ExecutorLost(RunError):
+    """The executor lost its engine (a worker process killed, a cluster's scheduler gone);
+    the run is saved up to its last checkpoint and can be resumed."""
+
+
 class AnalysisError(GameError, ValueError):
     """An analysis that cannot be made as asked; the message is one line."""
 

@@ -11,53 +11,241 @@ Contract for executor plugins (``register_executors``): ``factory(job=job, worke
 **options)`` (options such as ``scheduler`` come from the command line) returns an object
 with ``map(matchups) -> list[Outcome]`` and ``close()``; it is used as a context manager if it
 has ``__enter__``.
+
+Failures end the run in one line that names the plugin (``evaluator 'blotto' (game-blotto)``):
+
+- the evaluation contract is checked where the duels are played, by :class:`EvaluationJob`
+  (on the worker): an evaluator that raises (unless it sets ``raises_invalid``), calls
+  ``sys.exit`` or ``os._exit``, returns the wrong number of outcomes, something that is not
+  an :class:`Outcome`, a non-numeric fitness, or a valid outcome without a feature it declares
+  (or with another length) raises :class:`~game.errors.EvaluatorError`; the bug is the
+  plugin's, so resuming the run meets it again until the plugin is fixed;
+- a worker process that dies (killed by a signal, out of memory, a crash in native code)
+  raises :class:`~game.errors.ExecutorLost`: the run is saved up to its last checkpoint and
+  ``game run --resume DIR`` continues it. In a serial run nothing survives a crash in native
+  code (a segfault, a C library's ``exit``): the process ends with the signal's status and no
+  message, and the run store is resumable as after any kill.
+
+Process-pool workers ignore SIGINT (a Ctrl-C reaches the whole process group; the main
+process stops them), are killed by the main process when a run is interrupted, and exit by
+themselves within a second when the main process is gone (even after ``SIGKILL``): each
+watches its parent.
 """
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
+import numbers
 import os
-from collections.abc import Sequence
+import signal
+import threading
+import time
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 import attrs
+import numpy as np
 
 from .components import Evaluator, Renderer
+from .errors import EvaluatorError, ExecutorLost, GameError, one_line
 from .model import Matchup, Outcome
 
 THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS")
 
 
-class ExecutorLost(RuntimeError):
-    """The executor lost its engine (e.g. a cluster's scheduler); the run can be resumed."""
+#: the historical name of :class:`~game.errors.EvaluatorError`
+EvaluationError = EvaluatorError
+
+#: the real ``os._exit``: the parent watch must exit even while a job guards ``os._exit``
+_os_exit = os._exit
+#: longest part of a plugin's exception message quoted in an error or an invalid reason
+MESSAGE_CHARS = 200
+#: the sentence that ends every contract error: resuming does not help
+AGAIN = "it will happen again, on resume too, until the plugin is fixed"
 
 
-class EvaluationError(RuntimeError):
-    """An evaluator broke its contract (raised, or returned the wrong number of outcomes)."""
+class _ProcessExit(BaseException):
+    """``os._exit(code)`` called by a plugin inside a job (see :func:`_guard_exit`)."""
+
+    def __init__(self, code: int):
+        super().__init__(code)
+        self.code = code
+
+
+@contextlib.contextmanager
+def _guard_exit() -> Iterator[None]:
+    """While a job runs in the main thread, ``os._exit`` there raises :class:`_ProcessExit`.
+
+    An evaluator that ends the process would otherwise end a serial run with no message (and
+    a worker with a broken pool); this turns it into a one-line error naming the plugin.
+    Other threads and forked children still exit for real.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pid, previous = os.getpid(), os._exit
+
+    def guarded(code: int) -> None:
+        if os.getpid() == pid and threading.current_thread() is threading.main_thread():
+            raise _ProcessExit(code)
+        _os_exit(code)
+
+    os._exit = guarded
+    try:
+        yield
+    finally:
+        os._exit = previous
+
+
+def _quote(exc: BaseException) -> str:
+    """``Type: message``, one line, at most :data:`MESSAGE_CHARS` characters of message."""
+    text = one_line(exc)
+    if len(text) > MESSAGE_CHARS:
+        text = text[: MESSAGE_CHARS - 3] + "..."
+    return f"{type(exc).__name__}: {text}" if str(exc) else type(exc).__name__
 
 
 @attrs.frozen
 class EvaluationJob:
-    """What a worker runs: evaluate a batch, then render the frames descriptors need."""
+    """What a worker runs: evaluate a batch, then render the frames descriptors need.
+
+    It also checks the evaluation contract, where the duels are played (see the module's
+    docstring); ``evaluator_name`` and ``renderer_name`` are how its errors name the
+    components (``evaluator 'blotto' (game-blotto)``, from
+    :meth:`game.plugins.Registry.label`).
+    """
 
     evaluator: Evaluator
     renderer: Renderer | None = None
     timesteps: tuple[int, ...] = ()
+    evaluator_name: str = ""
+    renderer_name: str = ""
+
+    @property
+    def evaluator_label(self) -> str:
+        """How errors name the evaluator."""
+        return self.evaluator_name or f"evaluator {type(self.evaluator).__name__}"
+
+    @property
+    def renderer_label(self) -> str:
+        """How errors name the renderer."""
+        return self.renderer_name or f"renderer {type(self.renderer).__name__}"
 
     def __call__(self, matchups: Sequence[Matchup]) -> list[Outcome]:
         """Outcomes of ``matchups`` in order, with frames attached to the valid ones."""
-        outcomes = list(self.evaluator.evaluate(matchups))
-        if len(outcomes) != len(matchups):
-            raise EvaluationError(
-                f"evaluator returned {len(outcomes)} outcomes for {len(matchups)} matchups"
-            )
-        if self.timesteps and self.renderer is not None:
-            outcomes = [
-                attrs.evolve(o, frames=self.renderer.render(o, self.timesteps)) if o.valid else o
-                for o in outcomes
-            ]
+        matchups = list(matchups)
+        with _guard_exit():
+            outcomes = self._evaluate(matchups)
+            self._check(outcomes, len(matchups))
+            if self.timesteps and self.renderer is not None:
+                outcomes = [self._render(o) if o.valid else o for o in outcomes]
         return outcomes
+
+    def _evaluate(self, matchups: list[Matchup]) -> list[Any]:
+        ev, who = self.evaluator, self.evaluator_label
+        try:
+            result = ev.evaluate(matchups)
+        except Exception as exc:  # noqa: BLE001 - a plugin's bug, reported in one line
+            if not getattr(ev, "raises_invalid", False):
+                raise EvaluatorError(
+                    f"{who} raised {_quote(exc)} while playing {len(matchups)} duels; an "
+                    "evaluator returns Outcome.invalid(reason) for a duel it cannot play (or "
+                    f"sets raises_invalid = True); {AGAIN}"
+                ) from None
+            if len(matchups) == 1:
+                return [Outcome.invalid(f"evaluator raised {_quote(exc)}")]
+            return [self._one(m) for m in matchups]
+        except BaseException as exc:
+            self._ended(who, exc)
+            raise
+        try:
+            return list(result)
+        except TypeError:
+            raise EvaluatorError(
+                f"{who} returned {type(result).__name__}, not a list of outcomes; {AGAIN}"
+            ) from None
+
+    def _one(self, matchup: Matchup) -> Any:
+        """One duel played alone (``raises_invalid``): its outcome, or invalid if it raises."""
+        try:
+            result = list(self.evaluator.evaluate([matchup]))
+        except Exception as exc:  # noqa: BLE001 - the evaluator opted in
+            return Outcome.invalid(f"evaluator raised {_quote(exc)}")
+        except BaseException as exc:
+            self._ended(self.evaluator_label, exc)
+            raise
+        self._check(result, 1)
+        return result[0]
+
+    @staticmethod
+    def _ended(who: str, exc: BaseException) -> None:
+        """A plugin that tried to end the process: one line (KeyboardInterrupt passes)."""
+        if isinstance(exc, _ProcessExit):
+            call = f"os._exit({exc.code})"
+        elif isinstance(exc, SystemExit):
+            call = f"sys.exit({exc.code!r})" if exc.code is not None else "sys.exit()"
+        else:
+            return
+        raise EvaluatorError(
+            f"{who} called {call} while playing duels; a plugin must never end the process "
+            f"(return Outcome.invalid(reason) for a duel it cannot play); {AGAIN}"
+        ) from None
+
+    def _check(self, outcomes: list[Any], n: int) -> None:
+        """Raise :class:`EvaluatorError` unless ``outcomes`` keeps the evaluation contract."""
+        who = self.evaluator_label
+        if len(outcomes) != n:
+            raise EvaluatorError(
+                f"{who} returned {len(outcomes)} outcomes for {n} matchups; {AGAIN}"
+            )
+        declared = dict(getattr(self.evaluator, "features", {}) or {})
+        for i, o in enumerate(outcomes):
+            if not isinstance(o, Outcome):
+                raise EvaluatorError(
+                    f"{who} returned a {type(o).__name__} instead of an Outcome (duel {i} of "
+                    f"the batch); {AGAIN}"
+                )
+            if not o.valid:
+                continue
+            for side, value in (("red", o.fitness_red), ("blue", o.fitness_blue)):
+                if not isinstance(value, numbers.Real):
+                    raise EvaluatorError(
+                        f"{who} returned a non-numeric fitness_{side} {value!r:.60} (a "
+                        f"{type(value).__name__}; duel {i} of the batch); {AGAIN}"
+                    )
+            for name, length in declared.items():
+                if name not in o.features:
+                    raise EvaluatorError(
+                        f"{who} returned a valid outcome without feature {name!r}, which it "
+                        f"declares in Evaluator.features (duel {i} of the batch); {AGAIN}"
+                    )
+                size = np.size(o.features[name])
+                if size != length:
+                    raise EvaluatorError(
+                        f"{who} returned feature {name!r} with {size} values, but declares "
+                        f"{length} in Evaluator.features (duel {i} of the batch); {AGAIN}"
+                    )
+
+    def _render(self, outcome: Outcome) -> Outcome:
+        who = self.renderer_label
+        try:
+            frames = self.renderer.render(outcome, self.timesteps)
+        except Exception as exc:  # noqa: BLE001 - a plugin's bug, reported in one line
+            raise EvaluatorError(f"{who} raised {_quote(exc)} while drawing frames; {AGAIN}"
+                                 ) from None
+        except BaseException as exc:
+            self._ended(who, exc)
+            raise
+        expected = (len(self.timesteps), *self.renderer.frame_shape)
+        if np.shape(frames) != expected:
+            raise EvaluatorError(
+                f"{who} returned frames of shape {np.shape(frames)}, expected {expected} "
+                f"(timesteps x frame_shape); {AGAIN}"
+            )
+        return attrs.evolve(outcome, frames=frames)
 
 
 def split(items: Sequence[Any], n_chunks: int) -> list[Sequence[Any]]:
@@ -69,7 +257,13 @@ def split(items: Sequence[Any], n_chunks: int) -> list[Sequence[Any]]:
 
 
 class SerialExecutor:
-    """Evaluates in the calling process: for tests and debugging."""
+    """Evaluates in the calling process: for tests and debugging.
+
+    An evaluator that calls ``os._exit`` or ``sys.exit`` ends the run with one line naming it
+    (see :func:`_guard_exit`); a crash in native code (a segfault, a C library's ``exit``)
+    ends the process with no message, as nothing in it survives; the run store is resumable
+    from its last checkpoint, and ``--executor process`` reports such a crash in one line.
+    """
 
     def __init__(self, job: EvaluationJob, workers: int | None = None):
         self.job = job
@@ -92,6 +286,14 @@ class SerialExecutor:
 _worker_job: EvaluationJob | None = None
 
 
+def available_cpus() -> int:
+    """The cores this process may run on (its CPU affinity: ``taskset -c 0`` gives 1)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # no affinity API (macOS, Windows)
+        return max(1, os.cpu_count() or 1)
+
+
 def limit_threads() -> None:
     """One BLAS/OpenMP thread in this process: workers must not fight over the cores."""
     for var in THREAD_ENV:
@@ -106,8 +308,45 @@ def limit_threads() -> None:
         sys.modules["torch"].set_num_threads(1)
 
 
-def _init_worker(job: EvaluationJob) -> None:
+def watch_parent(parent: int, interval: float = 0.5) -> None:
+    """Exit this process (at once, status 1) when ``parent`` is no longer its parent.
+
+    Runs in a daemon thread of every pool worker, so no worker outlives the main process,
+    even one killed with ``SIGKILL`` (its orphans are re-parented, and ``getppid`` changes).
+    """
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(interval)
+        _os_exit(1)
+
+    threading.Thread(target=watch, name="game-watch-parent", daemon=True).start()
+
+
+@contextlib.contextmanager
+def _sigint_blocked() -> Iterator[None]:
+    """SIGINT held back in this thread (delivered after): processes it starts ignore it.
+
+    A spawned worker inherits the signal mask, so it ignores Ctrl-C from its first
+    instruction (a Ctrl-C while it imports would print its traceback); the main process
+    gets a Ctrl-C that arrives meanwhile as soon as the block ends.
+    """
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+
+
+def _init_worker(job: EvaluationJob, parent: int | None = None) -> None:
     global _worker_job
+    # Ctrl-C reaches the whole process group: the main process stops the workers itself.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if parent is not None:
+        watch_parent(parent)
     limit_threads()
     _worker_job = job
 
@@ -118,30 +357,55 @@ def _run_chunk(matchups: Sequence[Matchup]) -> list[Outcome]:
 
 
 class ProcessExecutor:
-    """A pool of ``workers`` spawned processes (default: one per core), one BLAS thread each.
+    """A pool of ``workers`` spawned processes (default: one per core this process may use,
+    see :func:`available_cpus`), one BLAS thread each.
 
     Processes are spawned, not forked, so that a parent that runs torch or JAX threads is
-    safe. Each batch is cut into ``2 * workers`` chunks for load balance.
+    safe. Each batch is cut into ``2 * workers`` chunks for load balance. A worker that dies
+    raises :class:`~game.errors.ExecutorLost`; workers watch the main process and exit when it
+    is gone; :meth:`close` during a batch (an interrupted run) kills them.
     """
 
     def __init__(self, job: EvaluationJob, workers: int | None = None):
-        self.workers = max(1, workers or os.cpu_count() or 1)
+        self.workers = max(1, workers or available_cpus())
+        self.job = job
+        self._futures: list[Any] = []
         self._pool = ProcessPoolExecutor(
             max_workers=self.workers,
             mp_context=multiprocessing.get_context("spawn"),
             initializer=_init_worker,
-            initargs=(job,),
+            initargs=(job, os.getpid()),
         )
 
     def map(self, matchups: Sequence[Matchup]) -> list[Outcome]:
         """The outcomes of ``matchups`` in order."""
         chunks = split(list(matchups), 2 * self.workers)
-        futures = [self._pool.submit(_run_chunk, chunk) for chunk in chunks]
-        return [outcome for future in futures for outcome in future.result()]
+        who = self.job.evaluator_label
+        try:
+            with _sigint_blocked():  # submit starts the workers
+                self._futures = [self._pool.submit(_run_chunk, chunk) for chunk in chunks]
+            return [outcome for future in self._futures for outcome in future.result()]
+        except BrokenProcessPool:
+            raise ExecutorLost(
+                f"a worker process died while {who} played a batch (killed by a signal, out "
+                "of memory, or a crash in native code)"
+            ) from None
+        except GameError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - e.g. a batch or job that cannot be pickled
+            raise EvaluatorError(
+                f"{who}: a batch could not be sent to or received from a worker process "
+                f"({_quote(exc)}); use --executor serial to run without worker processes"
+            ) from None
 
     def close(self) -> None:
-        """Shut the pool down."""
+        """Shut the pool down; workers still playing (the run was interrupted) are killed."""
+        if any(not f.done() for f in self._futures):
+            for process in list((getattr(self._pool, "_processes", None) or {}).values()):
+                with contextlib.suppress(Exception):
+                    process.kill()
         self._pool.shutdown(wait=True, cancel_futures=True)
+        self._futures = []
 
     def __enter__(self) -> ProcessExecutor:
         return self

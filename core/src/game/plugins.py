@@ -228,6 +228,15 @@ class Registry:
         """Sorted names of the components of ``kind``."""
         return sorted(self.components[kind])
 
+    def label(self, kind: str, name: str) -> str:
+        """How a one-line error names a component: ``evaluator 'blotto' (game-blotto)``, the
+        component and the distribution that registered it."""
+        item = self.components.get(kind, {}).get(name)
+        if item is None:
+            return f"{SINGULAR[kind]} {name!r}"
+        dist = next((p.distribution for p in self.plugins if p.name == item.plugin), item.plugin)
+        return f"{SINGULAR[kind]} {name!r} ({dist})"
+
     def get(self, kind: str, name: str) -> Any:
         """The component (or domain) ``name`` of ``kind``; one-line error listing choices."""
         try:
