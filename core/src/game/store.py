@@ -22,12 +22,17 @@ Departure from DESIGN.md section 5: candidates that entered no archive are not s
 Safety (a store is data that people exchange, and runs are long):
 
 - No pickle: checkpoints are JSON (:func:`dump_state`, exact for the generator's big
-  integers). A store that holds a pickled checkpoint (schema 1) is refused, never unpickled.
-  The schema version is checked on every open; a newer or unknown one is refused.
+  integers), checked before use (:func:`_state_problem`). A pickled checkpoint is refused,
+  never unpickled; a schema-1 store (pickled checkpoints) can be read (shown, analysed without
+  caching) but not resumed or written. The schema version is checked on every open; a newer or
+  unknown one is refused. Genomes are decoded and validated by the domain
+  (:meth:`RunStore.decode_genomes`) before anything plays them.
 - One writer per run directory: a writer (``game run``, ``game analyze``) holds an exclusive
   ``flock`` on ``DIR/run.lock`` (its PID and command written in it) for its lifetime; a second
-  writer is refused naming that PID. ``next_id`` never decreases and a checkpoint older than
-  the stored one is refused, so even a writer that bypassed the lock cannot move a run back.
+  writer is refused naming that PID (a writer waits up to :data:`READER_WAIT_S` for readers
+  that hold the shared lock, then is refused). ``next_id`` never decreases and a checkpoint
+  older than the stored one is refused, so even a writer that bypassed the lock cannot move a
+  run back.
 - Readers (``mode="read"``) open with ``mode=ro`` (or ``immutable=1`` when no writer is active
   and the store has no ``-wal`` file, holding a shared lock so that no writer starts
   meanwhile): they never write, never set the journal mode and never create files beside the
