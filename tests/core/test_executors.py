@@ -279,3 +279,13 @@ def test_pools_are_sized_by_the_cores_this_process_may_use(monkeypatch):
     monkeypatch.setattr(os, "cpu_count", lambda: 64)
     with ProcessExecutor(EvaluationJob(ThreadReport())) as ex:
         assert ex.workers == 1
+
+
+def test_a_dask_option_with_another_executor_is_one_line_naming_the_flag(tmp_path):
+    out = tmp_path / "never"
+    result = CliRunner().invoke(cli, [*RUN, "--executor", "process", "--scheduler-timeout", "3",
+                                      "--out", str(out)])
+    assert result.exit_code == 2
+    assert result.output.startswith(
+        "Error: executor 'process' does not take --scheduler-timeout ("), result.output
+    assert len(result.output.strip().splitlines()) == 1 and not out.exists()

@@ -227,7 +227,9 @@ def make_executor(comps: Components, name: str = "process", workers: int | None 
     try:
         return factory(job=job, workers=workers, **options)
     except TypeError as exc:
-        given = ", ".join(f"--{k.replace('_', '-')}" for k in options) or "these options"
+        flags = {"timeout": "scheduler-timeout"}  # the command line's names of the options
+        given = ", ".join(f"--{flags.get(k, k.replace('_', '-'))}" for k in options)
+        given = given or "these options"
         raise ConfigError(f"executor {name!r} does not take {given} ({exc})") from None
 
 
