@@ -410,8 +410,12 @@ class Connection:
         return self
 
     def __exit__(self, *exc: Any) -> Any:
-        with _guard(self.path):
+        try:
             return self.raw.__exit__(*exc)
+        except sqlite3.Error as error:  # the commit failed (a full disk): nothing half-done
+            with contextlib.suppress(sqlite3.Error):
+                self.raw.rollback()
+            raise _translate(self.path, error) from None
 
     def close(self) -> None:
         self.raw.close()
