@@ -180,8 +180,9 @@ def run_with(tmp_path, evaluator, *args):
 
 
 @pytest.mark.parametrize("evaluator, contract", [
-    ("raising", "raised ValueError: too much on field 0 while playing 16 duels; an evaluator "
-                "returns Outcome.invalid(reason) for a duel it cannot play"),
+    ("raising", "raised ValueError: too much on field 0 at core/test_executors.py:"),
+    ("raising", " in evaluate while playing 16 duels; an evaluator returns "
+                "Outcome.invalid(reason) for a duel it cannot play"),
     ("lossy", "returned 15 outcomes for 16 matchups"),
     ("wordy", "returned a non-numeric fitness_red 'a lot' (a str; duel 0 of the batch)"),
     ("forgetful", "returned a valid outcome without feature 'margins', which it declares in "

@@ -44,6 +44,7 @@ import time
 from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
 from typing import Any
 
 import attrs
@@ -108,6 +109,18 @@ def _quote(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text}" if str(exc) else type(exc).__name__
 
 
+def _where(exc: BaseException) -> str:
+    """`` at PACKAGE/FILE.py:LINE in FUNCTION``: where ``exc`` was raised ("" if unknown)."""
+    tb = exc.__traceback__
+    if tb is None:
+        return ""
+    while tb.tb_next is not None:
+        tb = tb.tb_next
+    code = tb.tb_frame.f_code
+    path = Path(code.co_filename)
+    return f" at {path.parent.name}/{path.name}:{tb.tb_lineno} in {code.co_name}"
+
+
 @attrs.frozen
 class EvaluationJob:
     """What a worker runs: evaluate a batch, then render the frames descriptors need.
@@ -151,7 +164,8 @@ class EvaluationJob:
         except Exception as exc:  # noqa: BLE001 - a plugin's bug, reported in one line
             if not getattr(ev, "raises_invalid", False):
                 raise EvaluatorError(
-                    f"{who} raised {_quote(exc)} while playing {len(matchups)} duels; an "
+                    f"{who} raised {_quote(exc)}{_where(exc)} while playing "
+                    f"{len(matchups)} duels; an "
                     "evaluator returns Outcome.invalid(reason) for a duel it cannot play (or "
                     f"sets raises_invalid = True); {AGAIN}"
                 ) from None
@@ -234,8 +248,9 @@ class EvaluationJob:
         try:
             frames = self.renderer.render(outcome, self.timesteps)
         except Exception as exc:  # noqa: BLE001 - a plugin's bug, reported in one line
-            raise EvaluatorError(f"{who} raised {_quote(exc)} while drawing frames; {AGAIN}"
-                                 ) from None
+            raise EvaluatorError(
+                f"{who} raised {_quote(exc)}{_where(exc)} while drawing frames; {AGAIN}"
+            ) from None
         except BaseException as exc:
             self._ended(who, exc)
             raise
@@ -390,7 +405,8 @@ class ProcessExecutor:
                 f"a worker process died while {who} played a batch (killed by a signal, out "
                 "of memory, or a crash in native code)"
             ) from None
-        except GameError:
+        except GameError as exc:  # the job's one-line error: without the remote traceback
+            exc.__cause__ = None
             raise
         except Exception as exc:  # noqa: BLE001 - e.g. a batch or job that cannot be pickled
             raise EvaluatorError(
