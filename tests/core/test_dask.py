@@ -251,3 +251,23 @@ def test_a_local_cluster_has_a_worker_per_core_this_process_may_use(monkeypatch)
     monkeypatch.setattr(os, "cpu_count", lambda: 64)
     with DaskExecutor(EvaluationJob(Duel())) as ex:
         assert ex.workers == 1
+
+
+class _KillsItsWorker(__import__("game_blotto").Duel):
+    def evaluate(self, matchups):
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+@pytest.mark.slow
+def test_a_batch_that_kills_every_worker_is_one_line_naming_the_plugin():
+    import numpy as np
+    from game.dask_executor import DaskExecutor
+    from game.executors import ExecutorLost
+    from game.executors import EvaluationJob
+    from game.model import Matchup
+
+    with DaskExecutor(EvaluationJob(_KillsItsWorker()), workers=2) as ex, \
+            pytest.raises(ExecutorLost) as info:
+        ex.map([Matchup(np.full(5, 0.2), np.full(5, 0.2), 0)])
+    assert str(info.value).startswith("a batch of evaluator _KillsItsWorker killed every Dask "
+                                      "worker that ran it")
