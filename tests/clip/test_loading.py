@@ -99,8 +99,8 @@ def test_a_bad_directory_is_one_line_saying_how_to_provide_weights(clip_plugins,
 
 
 @pytest.mark.parametrize("options, message", [
-    ({"frames": 0}, "descriptor.frames must be at least 1"),
-    ({"threads": -1}, "descriptor.threads must be 0"),
+    ({"frames": 0}, "'descriptor.frames' must be at least 1, got 0"),
+    ({"threads": -1}, "'descriptor.threads' must be at least 0, got -1"),
 ])
 def test_bad_options_are_config_errors(clip_plugins, tiny_clip, options, message):
     with pytest.raises(ConfigError, match=message):

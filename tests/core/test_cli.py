@@ -49,7 +49,7 @@ def test_same_seed_same_summary_different_seed_different_tasks(tmp_path):
     (["--plugin", "blotto", "--preset", "fast"],
      "unknown preset 'fast'; choose from: diversity-only"),
     (["--plugin", "blotto", "--set", "n_cells=3"], "unknown config key 'n_cells'; choose from:"),
-    (["--plugin", "blotto", "--set", "budget=-5"], "config key 'budget' must not be negative"),
+    (["--plugin", "blotto", "--set", "budget=-5"], "config key 'budget' must be at least 1"),
     (["--plugin", "blotto", "--set", "n_task=many"], "config key 'n_task' must be of type int"),
     (["--plugin", "blotto", "--set", "fitness=best"],
      "unknown fitness 'best'; choose from: so, mo"),
@@ -59,9 +59,10 @@ def test_same_seed_same_summary_different_seed_different_tasks(tmp_path):
     (["--plugin", "blotto", "--set", "descriptor.frames=2"], "unknown config key "
                                                              "'descriptor.frames'; choose from: "
                                                              "descriptor.metric"),
-    (["--plugin", "blotto", "--descriptor", "pixels", "--set", "descriptor.resolution=999"],
+    (["--plugin", "blotto", "--descriptor", "pixels", "--set", "descriptor.resolution=100"],
      "exceeds the frame size 64x64"),
-    (["--plugin", "blotto", "--set", "domain.fields=1"], "domain.fields must be at least 2"),
+    (["--plugin", "blotto", "--set", "domain.fields=1"],
+     "config key 'domain.fields' must be at least 2, got 1"),
     (["--plugin", "blotto", "--executor", "ray"],
      "unknown executor 'ray'; choose from: dask, process, serial"),
     (["--plugin", "blotto", "--config", "missing.toml"], "cannot read config file missing.toml"),

@@ -259,8 +259,22 @@ def test_a_short_task_set_is_written_to_the_run_log(tmp_path):
 def test_a_generation_without_elites_stops_the_run_with_a_clear_error(tmp_path):
     from game.coevolution import RunError
 
-    with pytest.raises(RunError, match="^generation 1 produced no valid elites, so no tasks"):
-        run(tmp_path, n_gen=2, budget=0)
+    class AllInvalid(__import__("game_blotto").Duel):
+        def evaluate(self, matchups):
+            return [Outcome.invalid("blew up") for _ in matchups]
+
+    class P:
+        @hookimpl
+        def register_evaluators(register):
+            register("all-invalid", AllInvalid, options={"fields": 5})
+
+    plugins.register_plugin(P, "all-invalid-plugin")
+    try:
+        with pytest.raises(RunError, match="^generation 1 produced no valid elites, so no "
+                                           "tasks"):
+            run(tmp_path, n_gen=2, budget=20, components={"evaluator": "all-invalid"})
+    finally:
+        plugins.unregister_plugin("all-invalid-plugin")
 
 
 class Flaky(__import__("game_blotto").Duel):

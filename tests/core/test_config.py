@@ -49,7 +49,9 @@ def test_config_round_trips_through_to_dict():
 
 
 def test_zero_and_negative_limits():
-    assert resolve("blotto", sets={"budget": 0}).budget == 0
+    assert resolve("blotto", sets={"n_init": 0}).n_init == 0
+    with pytest.raises(ConfigError, match="'budget' must be at least 1, got 0: "):
+        resolve("blotto", sets={"budget": 0})
     for key in ("n_gen", "n_task", "n_cell", "batch_size", "checkpoint_every"):
         with pytest.raises(ConfigError, match=f"'{key}' must be at least 1"):
             resolve("blotto", sets={key: 0})

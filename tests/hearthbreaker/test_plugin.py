@@ -52,7 +52,7 @@ def test_each_match_up_of_the_paper_is_a_configuration(hearthbreaker, red, blue)
 
 
 def test_a_bad_class_is_a_one_line_error_before_anything_is_written(hearthbreaker, tmp_path):
-    with pytest.raises(ConfigError, match="domain.red_class must be one of"):
+    with pytest.raises(ConfigError, match="'domain.red_class' must be one of"):
         build(resolve("hearthbreaker", sets={"domain": {"red_class": "paladinn"}}))
     out = tmp_path / "run"
     result = CliRunner().invoke(cli, ["run", "--plugin", "hearthbreaker", "--quiet",
@@ -60,8 +60,8 @@ def test_a_bad_class_is_a_one_line_error_before_anything_is_written(hearthbreake
                                       "--out", str(out)])
     assert result.exit_code == 2
     assert result.output.strip().splitlines() == [
-        "Error: search space 'hearthbreaker': domain.blue_class must be one of druid, hunter, "
-        "mage, paladin, priest, rogue, shaman, warlock, warrior, got 'deathknight'"]
+        "Error: config key 'domain.blue_class' must be one of druid, hunter, mage, paladin, "
+        "priest, rogue, shaman, warlock, warrior; got 'deathknight'"]
     assert not out.exists()
 
 

@@ -75,9 +75,9 @@ def test_blue_can_start_from_hand_written_trees(parabellum):
 
 
 def test_bad_options_end_in_one_line(parabellum):
-    with pytest.raises(ConfigError, match="domain.units must be at most 51"):
+    with pytest.raises(ConfigError, match="'domain.units' must be at most 51, got 60"):
         build(resolve("parabellum", overrides={"domain": {"units": 60}}))
-    with pytest.raises(ConfigError, match="domain.steps must be at least 1"):
+    with pytest.raises(ConfigError, match="'domain.steps' must be at least 1, got 0"):
         build(resolve("parabellum", overrides={"domain": {"steps": 0}}))
 
 

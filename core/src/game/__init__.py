@@ -3,5 +3,6 @@
 __version__ = "0.1.0"
 
 from .hookspecs import hookimpl  # noqa: E402
+from .options import Option  # noqa: E402
 
-__all__ = ["hookimpl", "__version__"]
+__all__ = ["Option", "hookimpl", "__version__"]

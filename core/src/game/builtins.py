@@ -40,17 +40,22 @@ def _dask_executor(**kwargs):
 def register_descriptors(register):
     """Generic descriptors that work with any domain."""
     from .descriptors import FeaturesDescriptor, PixelsDescriptor
+    from .options import Option
 
     register(
         "features",
         FeaturesDescriptor,
-        options={"names": "", "metric": "euclidean", "per_side": False},
+        options={"names": "", "metric": Option("euclidean", choices=("euclidean", "cosine")),
+                 "per_side": False},
         help="concatenation of the evaluator's named features (comma-separated; '' for all); "
              "per_side: each feature is Red's half then Blue's, a side's archives hold its own",
     )
     register(
         "pixels",
         PixelsDescriptor,
-        options={"frames": 5, "resolution": 16, "grayscale": False, "metric": "cosine"},
+        options={"frames": Option(5, min=1, max=100, help="frames per duel"),
+                 "resolution": Option(16, min=1, max=256, help="pooled frames' side, pixels"),
+                 "grayscale": False,
+                 "metric": Option("cosine", choices=("euclidean", "cosine"))},
         help="average-pooled frames from the domain's renderer, concatenated",
     )

@@ -19,7 +19,7 @@ import click
 from . import __version__
 from .config import KIND, RunConfig, build, load_file, parse_sets, resolve
 from .errors import GameError, PluginError, StoreError, one_line
-from .plugins import plugin_manager, registry
+from .plugins import call_hook, plugin_manager, registry
 from .store import RunStore
 
 #: the errors a user can cause: each ends in one ``Error:`` line (see :mod:`game.errors`)
@@ -282,7 +282,8 @@ def main() -> None:
     global _commands_added
     if not _commands_added:
         try:
-            plugin_manager().hook.register_commands(cli=cli)
+            # each plugin's commands on their own: one that raises is skipped with a warning
+            call_hook(plugin_manager(), "register_commands", cli=cli)
         except PluginError as exc:
             click.echo(f"Error: {exc}", err=True)
             sys.exit(2)

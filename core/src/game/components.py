@@ -100,6 +100,8 @@ class Evaluator:
         features: name -> length of the 1-D float features every valid outcome carries.
         trajectory: the kind of ``Outcome.trajectory`` it produces ("" for none).
         n_steps: the duel's number of timesteps (frames are taken at steps 1..n_steps).
+        outcome_bytes: about how many bytes one outcome holds (its trajectory above all), 0
+            when small; the run's memory estimate counts a batch of them before it starts.
         raises_invalid: False (default): an exception from :meth:`evaluate` is a bug that
             ends the run (one line naming the plugin). True: the evaluator may raise for a
             duel it cannot play; the batch is then played again one duel at a time, and each
@@ -118,6 +120,7 @@ class Evaluator:
     features: Mapping[str, int] = {}
     trajectory: ClassVar[str] = ""
     n_steps: int = 1
+    outcome_bytes: int = 0
     raises_invalid: ClassVar[bool] = False
 
     def evaluate(self, matchups: Sequence[Matchup]) -> list[Outcome]:

@@ -14,6 +14,7 @@ and the valid choices.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from collections.abc import Iterable, Mapping
 from typing import Any
@@ -23,6 +24,7 @@ import attrs
 from .components import check_compatible, frame_timesteps
 from .errors import ConfigError  # noqa: F401 (re-exported)
 from .model import BLUE
+from .options import Option
 from .plugins import PluginError, registry
 
 CORE_DEFAULTS: dict[str, Any] = {
@@ -62,8 +64,24 @@ PRESETS: dict[str, dict[str, Any]] = {
     # n_init above any archive's capacity: the archive never holds n_init elites
     "random": {"n_init": 2**31 - 1},
 }
-POSITIVE = ("n_gen", "n_task", "n_cell", "batch_size", "checkpoint_every")
-NON_NEGATIVE = ("budget", "n_init")
+#: the values each core key accepts (its default is in CORE_DEFAULTS). Duel seeds are played
+#: as uint32 by some domains (parabellum), so seeds stop at 2**32 - 1.
+CORE_OPTIONS: dict[str, Option] = {
+    "n_gen": Option(10, min=1, max=10**6),
+    "n_task": Option(50, min=1, max=10**6),
+    "n_cell": Option(20, min=1, max=10**6),
+    "budget": Option(20000, min=1, max=10**12),
+    "n_init": Option(100, min=0, max=2**31 - 1),
+    "bootstrap": Option(True),
+    "fitness": Option("so", choices=FITNESS_MODES),
+    "archive": Option("growing"),
+    "seed": Option(0, min=0, max=2**32 - 1),
+    "eval_seed": Option(-1, min=-1, max=2**32 - 1),
+    "batch_size": Option(64, min=1, max=10**6),
+    "checkpoint_every": Option(1000, min=1, max=10**12),
+    "store_all": Option(False),
+    "init_tasks": Option("random"),
+}
 
 
 
@@ -136,6 +154,11 @@ def load_file(path: str) -> dict[str, Any]:
             return tomllib.load(fh)
     except OSError as exc:
         raise ConfigError(f"cannot read config file {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            f"config file {path} is not UTF-8 text (byte {exc.object[exc.start]:#04x} at "
+            f"offset {exc.start}); save it as UTF-8"
+        ) from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"config file {path} is not valid TOML: {exc}") from None
 
@@ -252,16 +275,17 @@ def resolve(
                 "or domain.*, descriptor.*, components.*"
             )
         core[key] = _typed(key, value, CORE_DEFAULTS[key])
-    for key in POSITIVE:
-        if core[key] < 1:
-            raise ConfigError(f"config key {key!r} must be at least 1, got {core[key]}")
-    for key in NON_NEGATIVE:
-        if core[key] < 0:
-            raise ConfigError(f"config key {key!r} must not be negative, got {core[key]}")
     if core["fitness"] not in FITNESS_MODES:
         raise ConfigError(
             f"unknown fitness {core['fitness']!r}; choose from: {', '.join(FITNESS_MODES)}"
         )
+    if core["budget"] == 0:
+        raise ConfigError(
+            "config key 'budget' must be at least 1, got 0: a generation's archives are filled "
+            "only by its new evaluations, so with no budget generation 1 has no elites"
+        )
+    for key, option in CORE_OPTIONS.items():
+        option.check(key, core[key])
     try:
         reg.get("archives", core["archive"])
     except PluginError as exc:
@@ -269,32 +293,45 @@ def resolve(
 
     # domain.* options: the domain's own and those of its chosen components
     domain_defaults: dict[str, Any] = {}
+    domain_specs: dict[str, list[Option]] = {}
     for key in ("search_space", "variation", "evaluator", "renderer"):
         if components[key] is not None:
-            domain_defaults.update(reg.get(KIND[key], components[key]).options)
+            component = reg.get(KIND[key], components[key])
+            for option, default in component.options.items():
+                domain_defaults.setdefault(option, default)
+            for option, spec in component.specs.items():
+                domain_specs.setdefault(option, []).append(spec)
     for key, value in domain.options.items():
         if key not in domain_defaults:
             raise ConfigError(
                 f"domain {plugin!r} sets option {key!r} that none of its components declares"
             )
         domain_defaults[key] = value
-    descriptor_defaults = dict(reg.get("descriptors", components["descriptor"]).options)
+    descriptor = reg.get("descriptors", components["descriptor"])
     return RunConfig(
         plugin=plugin,
         core=core,
         components=components,
-        domain=_options("domain", domain_defaults, domain_given),
-        descriptor=_options("descriptor", descriptor_defaults, descriptor_given),
+        domain=_options("domain", domain_defaults, domain_given, domain_specs),
+        descriptor=_options("descriptor", dict(descriptor.options), descriptor_given,
+                            {k: [v] for k, v in descriptor.specs.items()}),
     )
 
 
-def _options(table: str, defaults: Mapping[str, Any], given: Mapping[str, Any]) -> dict[str, Any]:
+def _options(table: str, defaults: Mapping[str, Any], given: Mapping[str, Any],
+             specs: Mapping[str, list[Option]]) -> dict[str, Any]:
+    """The options of one table: defaults, then the given values, each typed and checked
+    against every component that declares it (the defaults too: a domain's override or a
+    default shared by two components must fit both)."""
     out = dict(defaults)
     for key, value in given.items():
         if key not in defaults:
             choices = ", ".join(f"{table}.{k}" for k in sorted(defaults)) or "none"
             raise ConfigError(f"unknown config key '{table}.{key}'; choose from: {choices}")
         out[key] = _typed(f"{table}.{key}", value, defaults[key])
+    for key, value in out.items():
+        for spec in specs.get(key, ()):
+            spec.check(f"{table}.{key}", value)
     return out
 
 
@@ -355,7 +392,106 @@ def build(config: RunConfig) -> Components:
             reason = made["search_space"].validate(genome, BLUE)
             if reason is not None:
                 raise ConfigError(f"init_tasks {init!r} holds an invalid genome: {reason}")
+    n_frames = int(descriptor.n_frames or 0)
+    n_steps = int(getattr(made["evaluator"], "n_steps", 1) or 0)
+    if n_frames > n_steps:
+        what = (f"descriptor.frames is {n_frames}" if "frames" in config.descriptor else
+                f"descriptor {config.components['descriptor']!r} takes {n_frames} frames")
+        raise ConfigError(
+            f"{what}, more than the {n_steps} steps of evaluator "
+            f"{config.components['evaluator']!r} (a duel has one frame per step); "
+            f"choose at most {n_steps}"
+        )
     archive = reg.get("archives", config.core["archive"]).factory
     timesteps = tuple(frame_timesteps(made["evaluator"].n_steps, made["descriptor"].n_frames))
-    return Components(archive_factory=archive, timesteps=timesteps,
-                      names=dict(config.components), **made)
+    comps = Components(archive_factory=archive, timesteps=timesteps,
+                       names=dict(config.components), **made)
+    check_size(config, comps)
+    return comps
+
+
+#: K-means of a generation's elites into its next tasks: more operations per iteration than
+#: this would not finish
+KMEANS_WORK_LIMIT = 10**12
+
+
+def physical_memory() -> int | None:
+    """This machine's physical memory in bytes (None where the system does not say)."""
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def estimate_memory(config: RunConfig, comps: Components) -> dict[str, int]:
+    """About how many bytes the big things of a run hold at once, by what holds them.
+
+    ``archive``: the multi-task archive of a generation, and its checkpoint copy (elites'
+    behaviours, the growing archive's centroids, unit centroids, pool and ``n_task x n_cell^2``
+    distance matrices, the CVT archive's K-means sample); ``tasks``: the K-means that picks the
+    next tasks (float64 behaviours); ``batch``: one batch of outcomes with their features,
+    trajectories (``Evaluator.outcome_bytes``) and frames (uint8, and a float32 copy for the
+    descriptor); ``tournament``: the previous tournament's duels, read whole for the bootstrap.
+    """
+    from .coevolution import MAX_STORED_FEATURE
+
+    t, n, d = config.n_task, config.n_cell, int(comps.descriptor.dim)
+    elites = t * n * (4 * d + 32)
+    if config.archive == "single":
+        extra = 0
+    elif config.archive == "cvt":
+        fit = max(10 * n, 100)
+        extra = fit * (4 * d + 32) + 4 * n * d
+    else:  # growing, and any plugin's archive: the growing archive's arrays as the guess
+        extra = 3 * t * n * 4 * d + 4 * t * n * n + 80 * t * n
+    features = sum(int(v) for v in dict(comps.evaluator.features).values())
+    batch = min(config.batch_size, max(config.budget, t * t))
+    per_outcome = 2048 + 8 * features + 4 * d + int(getattr(comps.evaluator, "outcome_bytes", 0))
+    if comps.timesteps and comps.renderer is not None:
+        h, w, c = (int(x) for x in comps.renderer.frame_shape)
+        per_outcome += 5 * len(comps.timesteps) * h * w * c
+    stored = sum(min(int(v), MAX_STORED_FEATURE) for v in dict(comps.evaluator.features).values())
+    return {
+        "archive": 2 * (elites + extra),
+        "tasks": 16 * t * n * d + 8 * t * n * t,
+        "batch": batch * per_outcome,
+        "tournament": t * t * (1024 + 8 * d + 24 * stored),
+    }
+
+
+
+def _bytes(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if n < 1024 or unit == "TiB":
+            return f"{n:.0f} {unit}" if unit == "B" else f"{n:.1f} {unit}"
+        n /= 1024
+    raise AssertionError  # pragma: no cover
+
+
+_PARTS = {"archive": "archives", "tasks": "K-means of the elites", "batch": "a batch",
+          "tournament": "the tournament"}
+
+
+def check_size(config: RunConfig, comps: Components) -> None:
+    """Refuse, in one line, a configuration that would not fit in this machine's memory or
+    whose task selection would not finish (before anything is written or allocated)."""
+    t, n, d = config.n_task, config.n_cell, int(comps.descriptor.dim)
+    available = physical_memory()
+    parts = estimate_memory(config, comps)
+    total = sum(parts.values())
+    if available and total > available:
+        big = ", ".join(f"{_PARTS[name]} {_bytes(size)}" for name, size in
+                        sorted(parts.items(), key=lambda kv: -kv[1]) if size >= total / 100)
+        raise ConfigError(
+            f"this configuration needs about {_bytes(total)} of memory ({big}), more than "
+            f"the {_bytes(available)} this machine has; lower n_task, n_cell, batch_size or "
+            f"the descriptor's dimension ({d})"
+        )
+    work = t * n * t * d
+    if work > KMEANS_WORK_LIMIT:
+        raise ConfigError(
+            f"choosing the next tasks would cluster n_task x n_cell = {t * n} elites of "
+            f"dimension {d} into {t} clusters with K-means, about {work:.1e} operations per "
+            f"iteration (more than {KMEANS_WORK_LIMIT:.0e}: it would not finish); lower "
+            "n_task, n_cell or the descriptor's dimension"
+        )

@@ -13,7 +13,9 @@ The ``register`` callable each hook receives:
 - ``register_search_spaces``, ``register_variations``, ``register_evaluators``,
   ``register_renderers``, ``register_descriptors``:
   ``register(name, factory, options=None, help="")``; ``options`` maps each option the
-  component accepts to its default (the type of the default is the option's type);
+  component accepts to its default (the type of the default is the option's type), or to a
+  :class:`game.Option` that gives the default with the values accepted
+  (``Option(5, min=2, max=1000)``, ``Option("trade", choices=("trade", "random"))``);
 - ``register_archives``, ``register_executors``: ``register(name, factory, help="")``;
 - ``register_domains``: ``register(name, *, search_space, variation, evaluator,
   renderer=None, descriptors, options=None, config=None, presets=None, help="",
@@ -30,6 +32,7 @@ from __future__ import annotations
 import importlib
 import os
 import re
+import sys
 from collections.abc import Callable, Mapping
 from importlib.metadata import entry_points
 from typing import Any
@@ -38,7 +41,8 @@ import attrs
 import pluggy
 
 from . import __version__, hookspecs
-from .errors import PluginError, UnknownComponent  # noqa: F401 (re-exported)
+from .errors import PluginError, UnknownComponent, one_line  # noqa: F401 (re-exported)
+from .options import Option, specs_of
 
 ENTRY_POINT_GROUP = "game.plugins"
 DEFAULT_PLUGINS = ("game.builtins",)
@@ -77,6 +81,9 @@ class Component:
     factory: Callable[..., Any]
     options: Mapping[str, Any] = attrs.field(factory=dict)
     help: str = ""
+    #: each option as an :class:`~game.options.Option` (bounds, choices); ``options`` holds
+    #: the defaults alone, what the factory receives
+    specs: Mapping[str, Option] = attrs.field(factory=dict)
 
 
 @attrs.frozen
@@ -124,10 +131,50 @@ def _normalise(name: str) -> str:
 _pm: pluggy.PluginManager | None = None
 _dists: dict[str, tuple[str, str]] = {}
 _registry: Registry | None = None
+_warned: set[str] = set()  # warning lines already printed by this process
+
+#: set (to 1) to make a broken plugin an error instead of a warning (plugin development)
+STRICT_ENV = "GAME_STRICT_PLUGINS"
+
+
+def strict_plugins() -> bool:
+    """Whether ``GAME_STRICT_PLUGINS`` asks for a broken plugin to be an error (plugin
+    development) instead of a warning and a skipped plugin."""
+    return os.environ.get(STRICT_ENV, "").strip().lower() not in ("", "0", "false", "no", "off")
+
+
+def _broken(what: str, dist: str | None, others: list[str]) -> None:
+    """A plugin that cannot be used: under ``GAME_STRICT_PLUGINS`` a :class:`PluginError`,
+    else one warning line on stderr (once per message) and the plugin is skipped."""
+    if strict_plugins():
+        raise PluginError(f"{what} (GAME_STRICT_PLUGINS is set)")
+    if what in _warned:
+        return
+    _warned.add(what)
+    keep = ",".join(others)
+    how = (f"remove it with `pip uninstall {dist}`, or load only the others with "
+           f"GAME_LOAD_PLUGINS={keep!r}" if dist else
+           f"load only the plugins you need with GAME_LOAD_PLUGINS={keep!r}")
+    sys.stderr.write(f"Warning: {what}; skipped it: {how} "
+                     f"({STRICT_ENV}=1 makes this an error)\n")
+    sys.stderr.flush()
+
+
+def _reason(exc: BaseException) -> str:
+    if isinstance(exc, SystemExit):
+        return f"it called sys.exit({exc.code!r})"
+    return f"{type(exc).__name__}: {one_line(exc)}"
 
 
 def plugin_manager() -> pluggy.PluginManager:
-    """The process-wide plugin manager, loading plugins on first use."""
+    """The process-wide plugin manager, loading plugins on first use.
+
+    A plugin that cannot be imported (an exception, or ``sys.exit``, at import) or that
+    implements hooks wrongly is skipped with one warning line on stderr, so one broken
+    distribution does not disable every command; under ``GAME_STRICT_PLUGINS=1`` it is a
+    :class:`PluginError` instead. ``GAME_LOAD_PLUGINS`` naming a distribution that is not
+    installed warns, listing the installed ones.
+    """
     global _pm
     if _pm is not None:
         return _pm
@@ -135,26 +182,68 @@ def plugin_manager() -> pluggy.PluginManager:
     pm.add_hookspecs(hookspecs)
     allowed = os.environ.get("GAME_LOAD_PLUGINS")
     wanted = None if allowed is None else {_normalise(n) for n in allowed.split(",") if n.strip()}
+    found = []
     for ep in entry_points(group=ENTRY_POINT_GROUP):
-        dist = ep.dist.name if ep.dist is not None else ep.name
-        version = ep.dist.version if ep.dist is not None else ""
-        if wanted is not None and not {_normalise(dist), _normalise(ep.name)} & wanted:
-            continue
+        dist = ep.dist.name if ep.dist is not None else None
+        found.append((ep, dist, ep.dist.version if ep.dist is not None else ""))
+    installed = sorted({dist or ep.name for ep, dist, _ in found})
+    if wanted:
+        known = {_normalise(n) for ep, dist, _ in found for n in (dist or ep.name, ep.name)}
+        for name in sorted(wanted - known):
+            _warn_once(f"Warning: GAME_LOAD_PLUGINS names {name!r}, which is not installed; "
+                       f"installed plugins: {', '.join(installed) or 'none'}")
+    loading = [(ep, dist, version) for ep, dist, version in found
+               if wanted is None or {_normalise(dist or ep.name), _normalise(ep.name)} & wanted]
+    for ep, dist, version in loading:
+        label = f"{dist} {version}".strip() if dist else ep.name
+        others = [d for d in dict.fromkeys(dd or e.name for e, dd, _ in loading)
+                  if d != (dist or ep.name)]
         try:
             module = ep.load()
-        except Exception as exc:  # a broken plugin must not hide behind a traceback
-            raise PluginError(f"plugin {ep.name!r} ({dist}) failed to load: {exc}") from exc
-        pm.register(module, name=ep.name)
-        _dists[ep.name] = (dist, version)
+        except (Exception, SystemExit) as exc:  # a broken plugin must not stop every command
+            _broken(f"plugin {ep.name!r} ({label}) failed to load ({_reason(exc)})", dist,
+                    others)
+            continue
+        try:
+            pm.register(module, name=ep.name)
+            pm.check_pending()
+        except (ValueError, pluggy.PluginValidationError) as exc:
+            if pm.get_plugin(ep.name) is module:
+                pm.unregister(module)
+            _broken(f"plugin {ep.name!r} ({label}) implements its hooks wrongly "
+                    f"({one_line(exc)})", dist, others)
+            continue
+        _dists[ep.name] = (dist or ep.name, version)
     for name in DEFAULT_PLUGINS:
         pm.register(importlib.import_module(name), name=name)
         _dists[name] = ("game-core", __version__)
-    try:
-        pm.check_pending()
-    except pluggy.PluginValidationError as exc:
-        raise PluginError(f"a plugin implements an unknown hook: {exc}") from exc
     _pm = pm
     return pm
+
+
+def _warn_once(line: str) -> None:
+    if line not in _warned:
+        _warned.add(line)
+        sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+
+
+def call_hook(pm: pluggy.PluginManager, hook: str, **kwargs: Any) -> None:
+    """Call every implementation of ``hook`` (in pluggy's order), each on its own: one that
+    raises is skipped with a warning (an error under ``GAME_STRICT_PLUGINS``)."""
+    for impl in reversed(getattr(pm.hook, hook).get_hookimpls()):
+        try:
+            impl.function(**kwargs)
+        except (Exception, SystemExit) as exc:
+            _hook_failed(impl.plugin_name, hook, exc)
+
+
+def _hook_failed(plugin_name: str, hook: str, exc: BaseException) -> None:
+    dist, version = _dists.get(plugin_name, (plugin_name, ""))
+    label = f"{dist} {version}".strip()
+    others = sorted({d for n, (d, _) in _dists.items() if d not in (dist, "game-core")})
+    _broken(f"plugin {plugin_name!r} ({label}) failed in its {hook} hook ({_reason(exc)})",
+            None if dist == "game-core" or plugin_name not in _dists else dist, others)
 
 
 def register_plugin(plugin: object, name: str, distribution: str = "", version: str = "") -> None:
@@ -184,6 +273,7 @@ def reset() -> None:
     _pm = None
     _registry = None
     _dists.clear()
+    _warned.clear()
 
 
 class Registry:
@@ -199,7 +289,16 @@ class Registry:
             for impl in reversed(caller.get_hookimpls()):
                 plugin_name = impl.plugin_name
                 registered = by_plugin.setdefault(plugin_name, {})
-                impl.function(register=self._registrar(kind, plugin_name, registered))
+                before = list(registered.get(kind, ()))
+                try:
+                    impl.function(register=self._registrar(kind, plugin_name, registered))
+                except (Exception, SystemExit) as exc:
+                    # a hook that raises registers nothing: what it registered before
+                    # raising is taken back, so a built-in of the same name is not shadowed
+                    for name in registered.get(kind, [])[len(before):]:
+                        self.components[kind].pop(name, None)
+                    registered[kind] = before
+                    _hook_failed(plugin_name, f"register_{kind}", exc)
         for plugin_name in pm.list_name_plugin():
             name = plugin_name[0]
             dist, version = _dists.get(name, (name, ""))
@@ -270,7 +369,14 @@ def _component(
         raise PluginError(
             f"plugin {plugin!r} registered {SINGULAR[kind]} {name!r} without a factory"
         )
-    return Component(kind, name, plugin, factory, dict(options or {}), help)
+    try:
+        specs = specs_of(options)
+    except (TypeError, ValueError) as exc:
+        raise PluginError(
+            f"plugin {plugin!r} registered {SINGULAR[kind]} {name!r} with a bad option: {exc}"
+        ) from None
+    defaults = {key: spec.default for key, spec in specs.items()}
+    return Component(kind, name, plugin, factory, defaults, help, specs)
 
 
 def registry() -> Registry:

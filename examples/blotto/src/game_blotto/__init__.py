@@ -15,7 +15,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from game import hookimpl
+from game import Option, hookimpl
 from game.components import Evaluator, Renderer, SearchSpace, Variation
 from game.model import Outcome
 
@@ -88,6 +88,7 @@ class Duel(Evaluator):
     def __init__(self, fields: int = 5, steps: int = 10, noise: float = 0.2, work_ms: float = 0.0):
         self.fields, self.n_steps, self.noise, self.work_ms = fields, steps, noise, work_ms
         self.features = {"margins": fields, "allocations": 2 * fields}
+        self.outcome_bytes = 4 * steps * 2 * fields  # the float32 trajectory
 
     def evaluate(self, matchups):
         """One outcome per matchup."""
@@ -139,28 +140,38 @@ class Bars(Renderer):
         return frames
 
 
+#: the number of battlefields, shared by the search space and the evaluator
+FIELDS = Option(5, min=2, max=1000, help="battlefields")
+
+
 @hookimpl
 def register_search_spaces(register):
     """The allocation simplex."""
-    register("blotto", Allocations, options={"fields": 5})
+    register("blotto", Allocations, options={"fields": FIELDS})
 
 
 @hookimpl
 def register_variations(register):
     """Crossover plus Gaussian mutation."""
-    register("blotto", Mutation, options={"sigma": 0.1})
+    register("blotto", Mutation,
+             options={"sigma": Option(0.1, min=0.0, max=10.0, help="mutation noise")})
 
 
 @hookimpl
 def register_evaluators(register):
     """The Blotto duel."""
-    register("blotto", Duel, options={"fields": 5, "steps": 10, "noise": 0.2, "work_ms": 0.0})
+    register("blotto", Duel, options={
+        "fields": FIELDS,
+        "steps": Option(10, min=1, max=10_000, help="timesteps over which troops arrive"),
+        "noise": Option(0.2, min=0.0, max=1.0, help="spread of the arrival rates, 1 +- noise"),
+        "work_ms": Option(0.0, min=0.0, max=60_000.0, help="CPU time burnt per duel"),
+    })
 
 
 @hookimpl
 def register_renderers(register):
     """Bar charts of the troops."""
-    register("blotto", Bars, options={"frame_size": 64})
+    register("blotto", Bars, options={"frame_size": Option(64, min=8, max=2048)})
 
 
 #: a run in seconds: the domain's recommended settings, also its `quick` preset

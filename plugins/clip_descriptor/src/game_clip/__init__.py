@@ -20,7 +20,7 @@ from __future__ import annotations
 import os
 import sys
 
-from game import hookimpl
+from game import Option, hookimpl
 
 __version__ = "0.1.0"
 
@@ -53,6 +53,11 @@ def _efficientnet(**options):
     return efficientnet_lite0_descriptor(**options)
 
 
+#: frames per duel (each a 512- or 1280-D embedding), and torch threads (0: every core)
+FRAMES = Option(5, min=1, max=100, help="frames embedded per duel")
+THREADS = Option(0, min=0, max=1024, help="torch intra-op threads, 0 for every core")
+
+
 @hookimpl
 def register_descriptors(register):
     """CLIP (local or cached weights) and the offline EfficientNet-Lite0 VEM."""
@@ -60,12 +65,13 @@ def register_descriptors(register):
         "clip",
         _clip,
         # the default is read when plugins load, so a run store records the model it used
-        options={"model": default_model(), "frames": 5, "threads": 0, "download": False},
+        options={"model": default_model(), "frames": FRAMES, "threads": THREADS,
+                 "download": False},
         help=f"CLIP image embeddings of frames (model: hub id or directory; ${MODEL_ENV})",
     )
     register(
         "efficientnet-lite0",
         _efficientnet,
-        options={"frames": 5, "threads": 0},
+        options={"frames": FRAMES, "threads": THREADS},
         help="ImageNet EfficientNet-Lite0 pooled features of frames (weights ship in a wheel)",
     )

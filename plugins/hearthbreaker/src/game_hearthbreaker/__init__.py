@@ -13,8 +13,9 @@ starting decks), :mod:`.duel` (evaluator, ``mana`` descriptor), :mod:`.cli` (com
 
 from __future__ import annotations
 
-from game import hookimpl
+from game import Option, hookimpl
 
+from .agents import AGENTS
 from .cards import CLASSES, pool, support_table
 from .decks import Deck, Decks, Swap, from_code, starting_deck, to_code
 from .duel import Duels, Mana, play_duel
@@ -49,7 +50,9 @@ def red_score(fitness_red: float, fitness_blue: float) -> float:
 @hookimpl
 def register_search_spaces(register):
     """Decks of a class: 30 cards, at most 2 copies (1 of a legendary)."""
-    register("hearthbreaker", Decks, options={"red_class": "warrior", "blue_class": "warlock"},
+    register("hearthbreaker", Decks,
+             options={"red_class": Option("warrior", choices=CLASSES, help="Red's class"),
+                      "blue_class": Option("warlock", choices=CLASSES, help="Blue's class")},
              help="Hearthstone decks: a class and 30 launch Basic/Classic cards")
 
 
@@ -64,7 +67,9 @@ def register_variations(register):
 def register_evaluators(register):
     """Fifty duels between two decks."""
     register("hearthbreaker", Duels,
-             options={"n_duels": 50, "max_turns": MAX_TURNS, "agent": "trade"},
+             options={"n_duels": Option(50, min=1, max=10_000, help="duels per matchup"),
+                      "max_turns": Option(MAX_TURNS, min=2, max=1000),
+                      "agent": Option("trade", choices=tuple(AGENTS))},
              help="n_duels duels, half with each deck first; fitness: mean life difference")
 
 

@@ -18,9 +18,9 @@ share of the other, 0 for the converse of the first.
 
 from __future__ import annotations
 
-from game import hookimpl
+from game import Option, hookimpl
 
-from .battle import ACTION_KINDS, UNITS
+from .battle import ACTION_KINDS, MAX_UNITS_PER_TYPE, UNITS
 from .descriptors import Handcrafted, Positions
 from .evaluator import Battle, BattleRecord
 from .render import MapRenderer
@@ -51,7 +51,8 @@ def red_score(fitness_red: float, fitness_blue: float) -> float:
 @hookimpl
 def register_search_spaces(register):
     """Behaviour trees of at most 100 leaves."""
-    register("parabellum", Trees, options={"init_depth": 3},
+    register("parabellum", Trees,
+             options={"init_depth": Option(3, min=0, max=10, help="random trees' depth")},
              help="behaviour trees (Sequence, Fallback, actions, conditions), <= 100 leaves")
 
 
@@ -65,15 +66,20 @@ def register_variations(register):
 @hookimpl
 def register_evaluators(register):
     """The JAX battle."""
-    register("parabellum", Battle, options={"steps": 100, "units": 32, "probes": 4,
-                                            "batch": 16},
+    register("parabellum", Battle, options={
+        "steps": Option(100, min=1, max=10_000, help="battle steps"),
+        "units": Option(32, min=1, max=MAX_UNITS_PER_TYPE, help="units per type and side"),
+        "probes": Option(4, min=1, max=1000, help="steps whose positions are features"),
+        "batch": Option(16, min=1, max=1024, help="battles per compiled call"),
+    },
              help="two sides of 5 x 32 units running behaviour trees for 100 steps (JAX)")
 
 
 @hookimpl
 def register_renderers(register):
     """Top-down dots."""
-    register("parabellum", MapRenderer, options={"frame_size": 224, "dot": 2},
+    register("parabellum", MapRenderer, options={"frame_size": Option(224, min=16, max=2048),
+                                                 "dot": Option(2, min=0, max=50)},
              help="RGB frames: every living unit a dot in its side's shade of its type")
 
 

@@ -106,6 +106,8 @@ class Battle(Evaluator):
         self.batch = batch
         self.probe_steps = tuple(frame_timesteps(steps, probes))
         self.n_units = 10 * units
+        # the record: float16 positions and uint8 health of every unit at every step
+        self.outcome_bytes = (steps + 1) * self.n_units * 5
         self.features = {"actions_red": len(ACTION_KINDS), "actions_blue": len(ACTION_KINDS),
                          "unit_actions": self.n_units * len(ACTION_KINDS),
                          "remaining_health": 2, "end_step": 1,

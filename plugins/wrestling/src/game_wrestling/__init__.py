@@ -10,7 +10,7 @@ The paper's vision embedding (``--descriptor clip``) comes from the game-clip pl
 
 from __future__ import annotations
 
-from game import hookimpl
+from game import Option, hookimpl
 
 from . import physics
 from .descriptors import Handcrafted, Positions
@@ -34,17 +34,22 @@ PRESETS = {
 }
 
 
+#: options shared by two components
+GRID = Option(5, min=1, max=20, help="the robots' grid is grid x grid voxels")
+ARENA = Option(physics.ARENA, min=4.0, max=1000.0, help="arena width in voxels")
+
+
 @hookimpl
 def register_search_spaces(register):
     """5x5 voxel robots."""
-    register("wrestling", Bodies, options={"grid": 5},
+    register("wrestling", Bodies, options={"grid": GRID},
              help="grids of voxel types 0-6, connected, with an actuator")
 
 
 @hookimpl
 def register_variations(register):
     """Add, delete or retype voxels."""
-    register("wrestling", Mutation, options={"mutations": 3},
+    register("wrestling", Mutation, options={"mutations": Option(3, min=1, max=100)},
              help="k mutations of one parent: add, delete or change a voxel (1/3 each)")
 
 
@@ -52,16 +57,22 @@ def register_variations(register):
 def register_evaluators(register):
     """The pymunk wrestling duel."""
     register("wrestling", Duel,
-             options={"grid": 5, "steps": physics.STEPS, "substeps": physics.SUBSTEPS,
-                      "iterations": physics.ITERATIONS, "period": physics.PERIOD,
-                      "amplitude": physics.AMPLITUDE, "arena": physics.ARENA, "probes": 5},
+             options={"grid": GRID,
+                      "steps": Option(physics.STEPS, min=1, max=10_000, help="timesteps"),
+                      "substeps": Option(physics.SUBSTEPS, min=1, max=100),
+                      "iterations": Option(physics.ITERATIONS, min=1, max=1000),
+                      "period": Option(physics.PERIOD, min=2, max=10_000),
+                      "amplitude": Option(physics.AMPLITUDE, min=0.0, max=0.9),
+                      "arena": ARENA,
+                      "probes": Option(5, min=1, max=1000)},
              help="mass-spring soft robots wrestling for the centre of the arena (pymunk)")
 
 
 @hookimpl
 def register_renderers(register):
     """Voxel quads over the arena."""
-    register("wrestling", ArenaRenderer, options={"frame_size": 224, "arena": physics.ARENA},
+    register("wrestling", ArenaRenderer,
+             options={"frame_size": Option(224, min=16, max=2048), "arena": ARENA},
              help="RGB frames: voxels in the paper's colours, ground and walls")
 
 

@@ -120,6 +120,8 @@ class Duel(Evaluator):
         n = grid * grid
         self.features = {"velocity": 2, "height": 2, "bounce": 2,
                          "voxel_positions": len(self.probe_steps) * 2 * n * 2}
+        # the record: both robots' (grid + 1)^2 point masses at every step, float32
+        self.outcome_bytes = 2 * (steps + 1) * (grid + 1) ** 2 * 2 * 4
         self.stats = {"duels": 0, "build_seconds": 0.0, "step_seconds": 0.0,
                       "total_seconds": 0.0}
         self.clock = time.perf_counter  # benchmarks set time.thread_time (CPU time)
