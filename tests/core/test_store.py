@@ -384,6 +384,9 @@ DAMAGES = {
     "dangling-elite": _sql("UPDATE elites SET solution_id = 999999 WHERE cell = 0"),
     "dangling-duel": _sql("UPDATE tournament SET red_id = 999999 WHERE idx = 0"),
     "text-in-counts": _sql("UPDATE generations SET evaluations = 'many' WHERE generation = 1"),
+    **{f"parents-{n}": _sql(f"UPDATE solutions SET parents = '{v}' WHERE id IN"
+                            " (SELECT solution_id FROM tasks WHERE generation = 2)")
+       for n, v in (("dangling", "[999999]"), ("bad-json", "{oops"), ("not-a-list", '"x"'))},
     "not-sqlite": _replace(b"this is not a database\n" * 100),
     "random-bytes": _replace(np.random.default_rng(0).bytes(8192)),
     "directory": _replace(None),
@@ -393,6 +396,9 @@ DAMAGES = {
 @pytest.mark.parametrize("name", sorted(DAMAGES))
 def test_a_damaged_store_gives_one_error_line_never_a_traceback(valid_run, tmp_path, name):
     run = copy_run(valid_run, tmp_path)
+    conn = sqlite3.connect(run / "run.sqlite")
+    lineage_of = conn.execute("SELECT solution_id FROM tasks WHERE generation = 2").fetchone()[0]
+    conn.close()
     DAMAGES[name](run)
     path = run / "run.sqlite"
     before = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
@@ -403,6 +409,9 @@ def test_a_damaged_store_gives_one_error_line_never_a_traceback(valid_run, tmp_p
         assert (hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
                 ) == before, "show changed the store"
     result = invoke("analyze", run, "--quiet", "--json")
+    if result.exit_code != 0:
+        one_error_line(result, run)
+    result = invoke("lineage", run, lineage_of, "--json")
     if result.exit_code != 0:
         one_error_line(result, run)
 

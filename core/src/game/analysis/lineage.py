@@ -32,7 +32,8 @@ def ancestry(store: RunStore, solution_id: int) -> list[dict[str, Any]]:
             seen.add(sid)
             row = store.solution(sid)
             if row is None:  # cannot happen in a store written by GAME; say so if it does
-                raise AnalysisError(f"ancestor {sid} of solution {solution_id} is missing")
+                raise store._damaged(f"ancestor {sid} of solution {solution_id} is not in the "
+                                     "solutions table")
             out.append(row)
             nxt.extend(row["parents"])
         frontier = nxt
