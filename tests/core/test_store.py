@@ -564,3 +564,16 @@ def test_a_crafted_insert_log_is_one_line_on_resume(killed_in_search, tmp_path, 
     sql(run, INSERTS[name])
     resumed = invoke("run", "--resume", run, "--executor", "serial", "--quiet")
     assert "insert" in one_error_line(resumed, run)
+
+
+def test_a_planted_lock_link_is_refused_and_its_target_untouched(valid_run, tmp_path):
+    run = copy_run(valid_run, tmp_path)
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious\n")
+    (run / "run.lock").unlink(missing_ok=True)
+    (run / "run.lock").symlink_to(victim)
+    for args in (["run", "--resume", run, "--executor", "serial", "--quiet"],
+                 ["analyze", run, "--quiet"]):
+        assert "symbolic link" in one_error_line(invoke(*args), run)
+    assert invoke("show", run).exit_code == 0
+    assert victim.read_text() == "precious\n"

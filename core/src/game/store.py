@@ -50,6 +50,7 @@ import json
 import os
 import re
 import sqlite3
+import stat
 import time
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
@@ -228,11 +229,15 @@ class _Lock:
             lock.count += 1
             return lock
         if lock is None:
-            try:
-                fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+            try:  # never through a link: a planted run.lock must not truncate another file
+                fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o644)
             except OSError as exc:
-                raise StoreError(f"cannot write {directory}: {exc.strerror} ({path}); the run "
-                                 "directory must be writable") from None
+                why = ("it is a symbolic link; remove it" if path.is_symlink()
+                       else "the run directory must be writable")
+                raise StoreError(f"cannot write {path}: {exc.strerror}; {why}") from None
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                os.close(fd)
+                raise StoreError(f"{path} is not a regular file; remove it")
         else:
             fd = lock.fd
         deadline = time.monotonic() + READER_WAIT_S
@@ -271,7 +276,7 @@ class _Lock:
     def _holder(path: Path) -> str | None:
         """The writer holding ``path`` ("PID (command)"), or None when only readers hold it."""
         try:
-            fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
+            fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC | os.O_NOFOLLOW)
         except OSError:
             return "another process"
         try:
@@ -279,6 +284,7 @@ class _Lock:
                 fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
             except BlockingIOError:  # an exclusive holder: a writer
                 text = os.pread(fd, 200, 0).decode(errors="replace").strip()
+                text = "".join(c if c.isprintable() else "?" for c in text)[:100]
                 return text or "another process"
             fcntl.flock(fd, fcntl.LOCK_UN)
             return None
@@ -295,8 +301,8 @@ class _Lock:
             lock.count += 1
             return lock, lock.exclusive
         try:
-            fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
-        except OSError:  # no lock file: no writer of this version ever opened it here
+            fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC | os.O_NOFOLLOW | os.O_NONBLOCK)
+        except OSError:  # no lock file (or a link): no writer of this version opened it here
             return None, False
         try:
             fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
