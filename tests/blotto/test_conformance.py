@@ -13,7 +13,7 @@ class TestBlottoConformance(DomainConformance):
 class TestBlottoThreeFields(DomainConformance):
     domain = "blotto"
     plugins = "game-blotto"
-    options = {"fields": 3, "steps": 4}
+    options = {"fields": 3, "steps": 5}  # at least the pixels descriptor's 5 frames
 
 
 def test_blotto_is_zero_sum_and_rewards_the_stronger_allocation():
