@@ -9,3 +9,4 @@ class TestParabellumConformance(DomainConformance):
     domain = "parabellum"
     plugins = "game-parabellum"
     options = SMALL
+    n_determinism = 16  # a battle batch costs ~0.5 s here; 16 matchups = 2 batches, played twice
