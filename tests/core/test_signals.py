@@ -19,14 +19,15 @@ pytestmark = pytest.mark.slow
 
 ENV = {**os.environ, "GAME_LOAD_PLUGINS": "game-blotto"}
 RUN = [sys.executable, "-m", "game", "run", "--plugin", "blotto", "--quiet", "--seed", "1",
-       "--executor", "process", "--set", "batch_size=16"]
+       "--set", "batch_size=16"]
 LONG = ["--workers", "2", "--set", "n_gen=2", "--set", "budget=1000000",
         "--set", "domain.work_ms=2.0"]
 
 
-def start_mid_run(out):
+def start_mid_run(out, executor="process"):
     """`game run` in its own session, returned once both workers are playing duels."""
-    proc = subprocess.Popen([*RUN, *LONG, "--out", str(out)], env=ENV, stdout=subprocess.PIPE,
+    proc = subprocess.Popen([*RUN, "--executor", executor, *LONG, "--out", str(out)], env=ENV,
+                            stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
     main = psutil.Process(proc.pid)
     deadline = time.monotonic() + 30
@@ -35,7 +36,8 @@ def start_mid_run(out):
         assert time.monotonic() < deadline, "the workers did not start"
         children = main.children(recursive=True)
         busy = [c for c in children if _cpu(c) > 0.05]
-        if len(children) >= 3 and len(busy) >= 2:  # two workers and the resource tracker
+        started = (out / "run.sqlite").exists()
+        if started and len(children) >= 3 and len(busy) >= 2:  # 2 workers, resource tracker
             return proc, children
         time.sleep(0.2)
 
@@ -64,15 +66,18 @@ def left_over(processes, timeout):
         time.sleep(0.1)
 
 
-@pytest.mark.parametrize("sig, group, status", [
-    (signal.SIGTERM, False, 143),  # kill PID
-    (signal.SIGTERM, True, 143),   # a batch scheduler signals every process of the job
-    (signal.SIGINT, True, 130),    # Ctrl-C reaches the whole foreground process group
+@pytest.mark.parametrize("sig, group, status, executor", [
+    (signal.SIGTERM, False, 143, "process"),  # kill PID
+    (signal.SIGTERM, True, 143, "process"),   # a batch scheduler signals the job's processes
+    (signal.SIGINT, True, 130, "process"),    # Ctrl-C reaches the foreground process group
+    (signal.SIGTERM, True, 143, "dask"),      # a LocalCluster's workers
 ])
 def test_a_signal_stops_the_run_with_the_resume_hint_and_no_process_left(tmp_path, sig, group,
-                                                                          status):
+                                                                          status, executor):
+    if executor == "dask":
+        pytest.importorskip("distributed")
     out = tmp_path / "run"
-    proc, children = start_mid_run(out)
+    proc, children = start_mid_run(out, executor)
     if group:
         os.killpg(proc.pid, sig)
     else:
@@ -80,7 +85,7 @@ def test_a_signal_stops_the_run_with_the_resume_hint_and_no_process_left(tmp_pat
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == status, err
     assert err.strip() == f"interrupted; continue with: game run --resume {out} --executor " \
-                          "process", err
+                          f"{executor}", err
     assert not left_over(children, 5)
 
 
@@ -95,8 +100,9 @@ def test_no_worker_outlives_a_main_process_killed_with_sigkill(tmp_path):
                     reason="needs taskset")
 def test_a_run_pinned_to_one_core_gets_one_worker(tmp_path):
     out = tmp_path / "run"
-    subprocess.run(["taskset", "-c", "0", *RUN, "--set", "n_gen=1", "--set", "budget=16",
-                    "--out", str(out)], env=ENV, check=True, capture_output=True, timeout=60)
+    subprocess.run(["taskset", "-c", "0", *RUN, "--executor", "process", "--set", "n_gen=1",
+                    "--set", "budget=16", "--out", str(out)], env=ENV, check=True,
+                   capture_output=True, timeout=60)
     store = RunStore.open(out)
     try:
         assert store.meta("executor")["workers"] == 1

@@ -108,18 +108,20 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
     options: dict[str, Any] = {"scheduler": scheduler} if scheduler else {}
     if scheduler_timeout is not None:
         options["timeout"] = scheduler_timeout
-    engine = None
+    engine = store = None
+    previous = _on_sigterm(_terminate)  # from the start: a LocalCluster starts workers
     try:
         registry().get("executors", executor)
         if resume:
             given = [plugin, descriptor, search_space, variation, renderer, config_file, seed, out]
             if any(v is not None for v in given) or presets or sets:
                 fail("--resume continues a run with its stored settings; give only --resume, "
-                     "--executor, --workers, --scheduler and --quiet")
+                     "--executor, --workers, --scheduler, --scheduler-timeout and --quiet")
             store = RunStore.open(resume)
             stored = store.meta("config")
             config = resolve(stored["plugin"], file=stored)
             if store.meta_or("status", None) == "done":
+                _on_sigterm(previous)
                 click.echo(f"{resume}: the run is already complete")
                 return
             comps = build(config)
@@ -147,15 +149,29 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
         store.set_meta("executor", {"name": executor, **options,
                                     "workers": getattr(engine, "workers", workers)})
     except USER_ERRORS as exc:
+        _on_sigterm(previous)
         if engine is not None:
             engine.close()
         fail(str(exc))
+    except SystemExit:  # fail(): the run never started
+        _on_sigterm(previous)
+        raise
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM while starting
+        _on_sigterm(signal.SIG_IGN)
+        if engine is not None:
+            engine.close()
+        where = resume or (out if store is not None else None)
+        if store is not None:
+            store.close()
+        _on_sigterm(previous)
+        click.echo("\ninterrupted" + (f"; continue with: game run --resume {where}" if where
+                                      else " before the run started"), err=True)
+        raise SystemExit(143 if isinstance(exc, Terminated) else 130) from None
     directory = Path(resume or out)
     reporter = None if quiet else _rich_reporter(config)
     game = Game(config, store, executor=engine, reporter=reporter, comps=comps)
     again = " ".join(["game run --resume", str(directory), "--executor", executor,
                       *(["--scheduler", scheduler] if scheduler else [])])
-    previous = _on_sigterm(_terminate)
     try:
         if reporter is not None:
             with reporter:

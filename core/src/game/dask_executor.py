@@ -32,10 +32,13 @@ worker, within ``timeout`` seconds (``--scheduler-timeout``, 30 by default) is o
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import re
-from collections.abc import Sequence
+import signal
+import threading
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -63,6 +66,31 @@ def _run_chunk(matchups: Sequence[Matchup]) -> list[Outcome]:
     if _job is None:
         raise RuntimeError("this Dask worker has no GAME evaluation job installed")
     return _job(matchups)
+
+
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM received meanwhile are raised again when the block ends.
+
+    Dask cannot close a LocalCluster interrupted while it starts (its exit handler then
+    fails on a worker still starting, with a traceback); deferred, the interruption comes
+    once the cluster exists, and the executor closes it. SIGINT is held back by the signal
+    mask, SIGTERM by a handler that notes it (the mask would reach the worker processes,
+    and Dask stops them with SIGTERM).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received: list[int] = []
+    before = signal.signal(signal.SIGTERM, lambda signum, frame: received.append(signum))
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if before is None else before)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a Ctrl-C meanwhile arrives now
+        if received:
+            signal.raise_signal(signal.SIGTERM)
 
 
 def _import_distributed():
@@ -156,17 +184,20 @@ class DaskExecutor:
             self.address = f"{address} ({scheduler})"
         try:
             if address is None:
-                self._cluster = distributed.LocalCluster(
-                    n_workers=max(1, workers or available_cpus()), threads_per_worker=1,
-                    processes=True, host="127.0.0.1", dashboard_address=None,
-                    silence_logs=logging.ERROR,
-                )
+                with _signals_deferred():  # a half-started LocalCluster cannot be closed
+                    self._cluster = distributed.LocalCluster(
+                        n_workers=max(1, workers or available_cpus()), threads_per_worker=1,
+                        processes=True, host="127.0.0.1", dashboard_address=None,
+                        silence_logs=logging.ERROR,
+                    )
                 self.client = distributed.Client(self._cluster, timeout=timeout)
             else:
                 self.client = distributed.Client(address, timeout=timeout)
             self.client.register_plugin(_JobPlugin(job), name=PLUGIN_NAME)
-        except (OSError, TimeoutError, ValueError) as exc:
+        except BaseException as exc:
             self.close()
+            if not isinstance(exc, OSError | TimeoutError | ValueError):
+                raise  # interrupted (Ctrl-C, SIGTERM), with the cluster stopped
             raise ConfigError(
                 f"cannot reach the Dask scheduler at {self.address} within {timeout:g} s "
                 f"({_quote(exc)}); check the address, or wait longer with --scheduler-timeout"
@@ -209,6 +240,11 @@ class DaskExecutor:
                     f"the Dask scheduler at {self.address} went away ({type(exc).__name__})"
                 ) from None
             raise EvaluatorError(f"a Dask task of {who} failed: {_quote(exc)}") from None
+        except BaseException:  # interrupted (Ctrl-C, SIGTERM): close quietly
+            # the client's pending gather then fails in its own thread, which asyncio would log
+            # as a traceback ("Task exception was never retrieved") at exit
+            logging.getLogger("asyncio").setLevel(logging.CRITICAL)
+            raise
         return [outcome for chunk in results for outcome in chunk]
 
     def _scheduler_gone(self, exc: Exception) -> bool:
