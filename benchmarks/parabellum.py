@@ -12,13 +12,17 @@ movement), measured by compiled variants that stop after each phase (differences
 XLA's CPU client uses a thread pool as large as the cores the process may use: ``--cores 0``
 measures one core; ``--processes 2`` also measures two processes side by side, each playing
 its own batches (what the process executor's two workers do; a worker's batches are the
-core's batch_size 64 cut into 4 chunks of 16: ``--batch 16``).
+core's batch_size 64 cut into 4 chunks of 16: ``--batch 16``). The processes compile and draw
+their inputs first, then wait at a barrier and start playing together; the rate is all their
+battles over the common window, from the first start to the last end (the system-wide
+monotonic clock), and the window the processes really overlapped is printed with it.
 On a GPU, run with ``--batch 1024`` (or more).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import sys
@@ -69,13 +73,20 @@ def main(argv=None) -> None:
 
     fn = B.battle_function(ev.units, ev.n_steps)
     compile_s = timed(fn, batch_inputs())
+    if args.child:
+        inputs = [batch_inputs() for _ in range(args.repeats)]  # drawn before the barrier
+        print("ready", flush=True)
+        sys.stdin.readline()  # the barrier: the parent says go once every child is ready
+        start = time.monotonic()
+        for x in inputs:
+            jax.block_until_ready(fn(*x))
+        end = time.monotonic()
+        print(json.dumps({"start": start, "end": end, "battles": args.batch * args.repeats}))
+        return
     cpu.clear()
     times = [timed(fn, batch_inputs()) for _ in range(args.repeats)]
     full = statistics.median(times)
     full_cpu = statistics.median(cpu)
-    if args.child:
-        print(f"{args.batch / full:.2f}")
-        return
     print(f"device: {jax.devices()}; cores usable: {len(os.sched_getaffinity(0))}")
     leaves = [len(T.leaves(space.sample(rng, "red"))) for _ in range(200)]
     print(f"jax {jax.__version__}; XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}; "
@@ -127,11 +138,26 @@ def main(argv=None) -> None:
 
         cmd = [sys.executable, __file__, "--child", "--depth", str(args.depth), "--batch",
                str(args.batch), "--repeats", str(args.repeats), "--steps", str(args.steps)]
-        procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
+        procs = [subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
                  for _ in range(args.processes)]
-        rates = [float(p.communicate()[0].strip().splitlines()[-1]) for p in procs]
-        print(f"battles/s ({args.processes} processes side by side): "
-              f"{sum(rates):.1f} ({' + '.join(f'{r:.1f}' for r in rates)})")
+        for p in procs:  # every child compiled and drew its inputs
+            while (line := p.stdout.readline()) and line.strip() != "ready":
+                pass
+            if not line:
+                sys.exit(f"a child process ended before the barrier (exit {p.wait()})")
+        for p in procs:
+            p.stdin.write("go\n")
+            p.stdin.flush()
+        runs = [json.loads(p.communicate()[0].strip().splitlines()[-1]) for p in procs]
+        first, last = min(r["start"] for r in runs), max(r["end"] for r in runs)
+        overlap = max(0.0, min(r["end"] for r in runs) - max(r["start"] for r in runs))
+        battles = sum(r["battles"] for r in runs)
+        window = last - first
+        alone = " + ".join(f"{r['battles'] / (r['end'] - r['start']):.1f}" for r in runs)
+        print(f"battles/s ({args.processes} processes side by side, started together): "
+              f"{battles / window:.1f} ({battles} battles over the common window of "
+              f"{window:.2f} s, first start to last end; all {args.processes} ran at once for "
+              f"{overlap:.2f} s, {overlap / window:.0%} of it; each child's own rate: {alone})")
 
 
 if __name__ == "__main__":
