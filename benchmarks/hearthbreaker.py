@@ -4,7 +4,10 @@ Plays duels of random valid decks (two Trade agents, the paper's match-up Warrio
 Warlock unless told otherwise) and prints:
 
 1. the median milliseconds per duel (CPU time of this thread, so a busy machine inflates it
-   less, and wall time); target <= 3 ms (Hearthbreaker took ~290 ms here);
+   less, and wall time); target <= 3 ms. For comparison only, the figure quoted (not
+   measured by this script) for the original Hearthbreaker simulator with greedy agents: ~290
+   ms per duel (the project's FACTS notes, "Simulation and rendering speeds seen", December
+   2026, on this kind of 2-core machine under load, +-50 %);
 2. one evaluation (50 duels of one matchup, as a run evaluates a candidate), the median wall
    time of several; target <= 0.15 s;
 3. the ``process`` executor on 1 and on 2 workers, the same batch of matchups, measured side
@@ -71,6 +74,10 @@ def scaling(batch: int, repeats: int, seed: int, red: str, blue: str) -> dict[in
     return process_scaling(Duels(), matchups, repeats)
 
 
+#: the original simulator's speed as the project's FACTS notes quote it (not measured here)
+HEARTHBREAKER_QUOTED = ("the original Hearthbreaker simulator (Python, greedy agents) took "
+                        "~290 ms per duel (FACTS notes, December 2026, +-50 %)")
+
 WORKER = ("import time; t = time.perf_counter(); import game_hearthbreaker as h; "
           "h.Duels(); print(time.perf_counter() - t)")
 
@@ -105,6 +112,7 @@ def main() -> None:
           f"median {statistics.median(cpu):.2f} ms CPU, {statistics.median(wall):.2f} ms wall "
           f"(mean {statistics.mean(wall):.2f}, p95 {np.percentile(wall, 95):.2f}); "
           "target <= 3 ms")
+    print(f"  for comparison, quoted, not measured here: {HEARTHBREAKER_QUOTED}")
     ev = evaluation_times(max(a.repeats, 5), a.seed, a.red, a.blue)
     print(f"one evaluation (50 duels): median {statistics.median(ev):.3f} s wall "
           f"(min {min(ev):.3f}, max {max(ev):.3f}); target <= 0.15 s")
