@@ -1,8 +1,9 @@
-"""The conformance suite fails, in words, on two realistic plugin bugs it must catch: features
-that depend on the batch, and a duel seed taken from ``hash()`` of a string (salted per
-process). The checks are called directly on a subclass whose evaluator is swapped for a broken
-one; the evaluators live in a module written to ``tmp_path`` so that the ``spawn`` child of the
-fresh-process check can import them (it gets this process's ``sys.path``)."""
+"""The conformance suite fails, in words, on the plugin bugs it must catch: features that
+depend on the batch, a duel seed taken from ``hash()`` of a string (salted per process), a
+fitness that is rarely off. The checks are called directly on a subclass whose evaluator is
+swapped for a broken one; the evaluators live in a module written to ``tmp_path`` so that the
+``spawn`` child of the fresh-process check can import them (it gets this process's
+``sys.path``)."""
 
 import importlib
 import textwrap
@@ -13,6 +14,7 @@ import pytest
 from game.testing import DomainConformance, explain, outcome_differences
 
 BROKEN = '''
+import attrs
 import numpy as np
 from game_blotto import Duel
 
@@ -25,6 +27,23 @@ class BatchDependent(Duel):
         mean = np.mean([o.features["margins"] for o in out], axis=0)
         for o in out:
             o.features["margins"] = o.features["margins"] - mean
+        return out
+
+
+class RarelyOff(Duel):
+    """Fitness (only) off by a little on every 20th duel this evaluator plays: a leak that
+    8 matchups played twice (16 duels) never shows."""
+
+    def __init__(self, **options):
+        super().__init__(**options)
+        self.played = 0
+
+    def evaluate(self, matchups):
+        out = super().evaluate(matchups)
+        for i, o in enumerate(out):
+            self.played += 1
+            if self.played % 20 == 0:
+                out[i] = attrs.evolve(o, fitness_red=o.fitness_red + 1e-9)
         return out
 
 
@@ -65,6 +84,19 @@ def test_a_feature_that_depends_on_the_batch_fails_the_batch_check(broken):
                               "different results (8 differences):")
     assert "matchup 0: feature 'margins' differs by up to" in message
     assert "nor on the batch size" in message
+
+
+def test_a_rare_fitness_only_difference_needs_the_32_matchups(broken):
+    check = conformance(broken.RarelyOff())
+    check.n_determinism = 8  # the old count: duels 1-16, none a 20th
+    check.test_evaluation_is_deterministic()
+    check = conformance(broken.RarelyOff())
+    with pytest.raises(AssertionError) as e:  # 32 matchups twice: duels 20, 40 and 60 are off
+        check.test_evaluation_is_deterministic()
+    message = str(e.value)
+    assert message.startswith("evaluating the same 32 matchups twice (same genomes, same seed) "
+                              "gave different results (3 differences):")
+    assert "matchup 19: red fitness" in message and "matchup 7: red fitness" in message
 
 
 def test_a_seed_from_hash_of_a_string_fails_the_fresh_process_check(broken):
