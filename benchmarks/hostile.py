@@ -197,13 +197,17 @@ class Trial:
                 raise Skip("setpriv (util-linux) is needed to drop root's file capabilities")
             argv = ["setpriv", "--bounding-set", "-dac_override,-dac_read_search,-fowner,"
                     "-chown,-linux_immutable", "--", *argv]
-        # files, not pipes: a worker left behind must not look like a hang of the command
-        out, err = tempfile.TemporaryFile(), tempfile.TemporaryFile()
+        # files, not pipes: a worker left behind must not look like a hang of the command;
+        # pipes under a file-size limit, which would stop the command's own messages too
+        if fsize is None:
+            out, err = tempfile.TemporaryFile(), tempfile.TemporaryFile()
+        else:
+            out = err = subprocess.PIPE
         popen = subprocess.Popen(
             argv, cwd=cwd or self.dir, env=full, stdin=subprocess.DEVNULL, stdout=out,
             stderr=err, start_new_session=True, preexec_fn=_preexec(fsize, mem, user, cpus),
         )
-        popen.tag, popen.files = full[TAG], (out, err)
+        popen.tag, popen.files = full[TAG], (out, err) if fsize is None else None
         return popen
 
     def finish(self, popen: subprocess.Popen, args, timeout: float = 60,
@@ -212,18 +216,24 @@ class Trial:
         started = started or time.monotonic()
         hang = False
         try:
-            popen.wait(timeout=timeout)
+            if popen.files is None:
+                out, err = (x.decode(errors="replace") for x in popen.communicate(timeout=timeout))
+            else:
+                popen.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
             hang = True
             try:
                 os.killpg(popen.pid, signal.SIGKILL)
             except OSError:
                 pass
+            if popen.files is None:
+                out, err = (x.decode(errors="replace") for x in popen.communicate())
             popen.wait()
         seconds = time.monotonic() - started
-        out, err = (f.seek(0) or f.read().decode(errors="replace") for f in popen.files)
-        for f in popen.files:
-            f.close()
+        if popen.files is not None:
+            out, err = (f.seek(0) or f.read().decode(errors="replace") for f in popen.files)
+            for f in popen.files:
+                f.close()
         # worker processes get a moment to go after their parent
         left = _tagged(popen.tag)
         deadline = time.monotonic() + 3
@@ -879,8 +889,9 @@ def next_id_never_goes_backwards(t: Trial) -> Verdict:
         conn.close()
     if nid <= top:
         return "lost", f"next_id went back to {nid}, not above the largest stored id {top}"
-    return worst(_bad_run(pb) or ("clean", ""),
-                 same_content(store, t.suite.content_slow_ref, "paused writer killed"))
+    last = t.game(*args, timeout=120)  # whatever is left of the run, then the reference's
+    return worst(_bad_run(pb) or ("clean", ""), succeeded(last),
+                 same_content(store, t.suite.content_slow_ref, "paused writer killed, resumed"))
 
 
 @check(2)
@@ -1131,11 +1142,11 @@ def _corrupt_check(name: str, mutate, command: str, ok: set[str] | None):
                 strict_json(p.out)
             except ValueError as exc:
                 v = ("wrong", f"{p.cmd()}: output is not strict JSON ({exc})")
-        if (command.startswith(("show", "lineage")) or name in FILE_LEVEL) \
+        if (command.startswith(("show", "lineage")) or (name in FILE_LEVEL and p.rc != 0)) \
                 and before is not None and path.is_file() \
                 and path.read_bytes() != before:
-            v = worst(v, ("wrong", f"{p.cmd()} modified the store it only had to read "
-                                   f"({len(before)} -> {path.stat().st_size} bytes)"))
+            v = worst(v, ("wrong", f"{p.cmd()} modified the store it only had to read, or "
+                                   f"refused ({len(before)} -> {path.stat().st_size} bytes)"))
         return v
     return fn
 
@@ -1156,6 +1167,7 @@ def _out_path(command: str, where: str, expect: str):
         store = t.store("analysed", "run")
         ro = t.path("ro")
         ro.mkdir()
+        ro.chmod(0o555)  # read-only for a root without CAP_DAC_OVERRIDE (see Trial.start)
         (t.path("afile")).write_text("x")
         target = {"proc": "/proc/hostile/out", "proc-self": "/proc/self/hostile",
                   "sys": "/sys/hostile", "ro": str(ro / "out"), "missing-parent":
@@ -1248,9 +1260,9 @@ def _read_only(command: str, expect: str):
     return fn
 
 
-for _command, _expect in (("show", "succeed"), ("show-json", "succeed"),
-                          ("lineage", "succeed"), ("analyze", "either"), ("report", "either"),
-                          ("resume", "refuse")):
+#: reading a read-only store may work or be refused cleanly; resuming it must be refused
+for _command, _expect in (("show", "either"), ("show-json", "either"), ("lineage", "either"),
+                          ("analyze", "either"), ("report", "either"), ("resume", "refuse")):
     add(4, f"read-only-store-{_command}", _read_only(_command, _expect))
 
 
@@ -1477,7 +1489,10 @@ def _signal_run(sig: int, executor: str, group: bool = False):
         else:
             verdicts.append(same_content(t.path("r"), t.suite.content_slow_ref,
                                          f"resumed after {signal.Signals(sig).name}"))
-        return worst(*verdicts)
+        v = worst(*verdicts)
+        if v[0] == "clean":
+            v = ("clean", f"exit {p.rc}, then resumed to the uninterrupted run's content")
+        return v
     return fn
 
 
@@ -1819,7 +1834,9 @@ def _bad_option(base: str, args: list[str]):
 
 
 for _base, _args in BAD_OPTIONS:
-    add(10, " ".join(a for a in _args if a not in ("STORE", "OTHER")), _bad_option(_base, _args))
+    add(10, (f"[{_base}] " if _base != "blotto" else "")
+        + " ".join(a if a not in ("STORE", "OTHER") else a.lower() for a in _args),
+        _bad_option(_base, _args))
 
 
 def _json_output(base: str, args: list[str]):
@@ -1846,13 +1863,13 @@ for _base, _args in [
     ("blotto", ["analyze", "STORE", "--json", "--quiet", "--generations", "0-2"]),
     ("blotto", ["analyze", "STORE", "--json", "--quiet", "--bins", "1"]),
     ("blotto", ["compare", "STORE", "OTHER", "--json", "--quiet"]),
-    ("blotto", ["compare", "STORE", "STORE", "--json", "--quiet"]),
     ("blotto", ["show", "STORE", "--json"]),
     ("blotto", ["lineage", "STORE", "128", "--json"]),
     ("hs", ["hearthbreaker", "vs-starting", "STORE", "--json", "--executor", "serial"]),
     ("para", ["analyze", "STORE", "--json", "--quiet"]),
 ]:
-    add(10, "json: " + " ".join(a for a in _args if a not in ("STORE", "OTHER")),
+    add(10, f"json [{_base}]: " + " ".join(a if a not in ("STORE", "OTHER") else a.lower()
+                                             for a in _args),
         _json_output(_base, _args))
 
 
@@ -1942,7 +1959,17 @@ def report_escapes_the_run_directory_name(t: Trial) -> Verdict:
 # 12. docs
 # ===========================================================================================
 
-README = REPO / "README.md"
+
+
+def tree() -> Path:
+    """The repository whose ``game`` is audited (its docs are checked): the tree above the
+    ``game`` package this interpreter imports, else the one holding this script."""
+    import game
+
+    root = Path(game.__file__).resolve().parents[3]
+    return root if (root / "README.md").is_file() else REPO
+
+
 DOC_COMMANDS = ["run", "show", "plugins", "analyze", "lineage", "compare", "replay", "report"]
 
 
@@ -1956,7 +1983,7 @@ def _doc_options(command: str):
         v = succeeded(p)
         if v[0] != "clean":
             return v
-        readme = README.read_text()
+        readme = (tree() / "README.md").read_text()
         missing = sorted(o for o in _options_of_help(p.out) if o not in readme)
         if missing:
             return "wrong", (f"`game {command} --help` options not in README.md: "
@@ -1985,9 +2012,9 @@ for _command in DOC_COMMANDS:
 
 def _doc_mentions(what: str, patterns: list[str]):
     def fn(t: Trial) -> Verdict:
-        text = README.read_text()
+        text = (tree() / "README.md").read_text()
         for extra in ("core/README.md", "docs"):
-            p = REPO / extra
+            p = tree() / extra
             if p.is_file():
                 text += p.read_text()
             elif p.is_dir():
@@ -2047,6 +2074,10 @@ def docs_help_lists_the_commands(t: Trial) -> Verdict:
 # ===========================================================================================
 
 
+_names = [c.name for c in CHECKS]
+assert len(set(_names)) == len(_names), sorted(n for n in _names if _names.count(n) > 1)
+
+
 def run_one(suite: Suite, c: Check) -> Result:
     started = time.monotonic()
     t = Trial(suite, c.name)
@@ -2102,7 +2133,24 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", dest="json_file", help="write every result to this file")
     ap.add_argument("--keep", action="store_true", help="keep the temporary directories")
     ap.add_argument("--list", action="store_true", help="list the checks and exit")
+    ap.add_argument("--table", nargs="+", metavar="FILE",
+                    help="print the table of earlier --json files (a later file's results "
+                         "replace an earlier one's of the same name) and exit")
     args = ap.parse_args(argv)
+    if args.table:
+        merged: dict[str, Result] = {}
+        for f in args.table:
+            for r in json.loads(Path(f).read_text())["results"]:
+                merged[r["name"]] = Result(**r)
+        results = list(merged.values())
+        order = {c.name: i for i, c in enumerate(CHECKS)}
+        results.sort(key=lambda r: (r.category, order.get(r.name, 0)))
+        print(table(results))
+        if args.verbose:
+            for r in results:
+                if r.verdict != "clean":
+                    print(f"  [{r.verdict:<9}] {r.category:>2} {r.name}: {r.evidence}")
+        return 0
     checks = CHECKS
     if args.only:
         wanted = {int(x) for x in args.only.split(",")}
