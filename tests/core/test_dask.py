@@ -262,8 +262,7 @@ class _KillsItsWorker(__import__("game_blotto").Duel):
 def test_a_batch_that_kills_every_worker_is_one_line_naming_the_plugin():
     import numpy as np
     from game.dask_executor import DaskExecutor
-    from game.executors import ExecutorLost
-    from game.executors import EvaluationJob
+    from game.executors import EvaluationJob, ExecutorLost
     from game.model import Matchup
 
     with DaskExecutor(EvaluationJob(_KillsItsWorker()), workers=2) as ex, \

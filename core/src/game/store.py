@@ -852,12 +852,7 @@ class RunStore:
                     solutions: Sequence[Sequence[Any]], evaluations: Sequence[Sequence[Any]],
                     inserts: Sequence[Sequence[Any]]) -> None:
         # a writer that was paused (or bypassed the lock) must not write a stale state back
-        phase = self.conn.execute("SELECT phase FROM generations WHERE generation = ?",
-                                  (generation,)).fetchone()
-        if phase is None or phase[0] != "search":
-            raise StoreError(f"{self.path}: generation {generation} has moved past its search "
-                             "(another process wrote this run meanwhile); this checkpoint was "
-                             "not written")
+        self._require_search(generation, "this checkpoint was not written")
         row = self.conn.execute("SELECT evaluations, state FROM checkpoints WHERE generation = ?",
                                 (generation,)).fetchone()
         if row is not None:
@@ -883,6 +878,15 @@ class RunStore:
             (generation, state["evaluations"], dump_state(state)),
         )
         self._set_meta("next_id", state["next_id"])
+
+    def _require_search(self, generation: int, consequence: str) -> None:
+        """Refuse a search write for a generation that is no longer searching (another
+        process wrote this run meanwhile)."""
+        phase = self.conn.execute("SELECT phase FROM generations WHERE generation = ?",
+                                  (generation,)).fetchone()
+        if phase is None or phase[0] != "search":
+            raise StoreError(f"{self.path}: generation {generation} has moved past its search "
+                             f"(another process wrote this run meanwhile); {consequence}")
 
     def _state(self, generation: int, data: Any) -> dict[str, Any]:
         """A stored checkpoint state, decoded as JSON; never unpickled."""
@@ -939,12 +943,7 @@ class RunStore:
     ) -> None:
         """Write a generation's elites and tasks and move it to the tournament phase, atomically."""
         with self.conn:
-            phase = self.conn.execute("SELECT phase FROM generations WHERE generation = ?",
-                                      (generation,)).fetchone()
-            if phase is None or phase[0] != "search":
-                raise StoreError(f"{self.path}: generation {generation} has moved past its "
-                                 "search (another process wrote this run meanwhile); its "
-                                 "elites were not written")
+            self._require_search(generation, "its elites were not written")
             self._insert_solutions(solutions)
             if evaluations:
                 self.conn.executemany(
