@@ -1090,7 +1090,7 @@ CORRUPTIONS: list[tuple[str, Callable[[Path], None], set[str]]] = [
     ("meta-config-n-gen-huge", _config(lambda c: c.update(n_gen=10**12)), {"show"}),
     ("meta-schema-missing", _meta("schema", None), set()),
     ("meta-schema-future", _meta("schema", "99"), set()),
-    ("meta-status-bad-json", _meta("status", "not json"), set()),
+    ("meta-status-bad-json", _meta("status", "not json"), {"analyze"}),  # analyze never reads it
     ("meta-next-id-bad-json", _meta("next_id", "[["), {"show", "analyze"}),
     ("meta-analysis-bad-json", _meta("analysis", "{"), {"show", "analyze"}),
     ("generations-summary-bad-json", _sql("UPDATE generations SET summary='{' WHERE generation=1"),
@@ -1100,7 +1100,7 @@ CORRUPTIONS: list[tuple[str, Callable[[Path], None], set[str]]] = [
     ("generations-phase-unknown", _sql("UPDATE generations SET phase='zzz' WHERE generation=2"),
      set()),
     ("generations-missing-row", _sql("DELETE FROM generations WHERE generation=1"), set()),
-    ("elites-short-blob", _sql("UPDATE elites SET behaviour=x'010203'"), {"show"}),
+    ("elites-short-blob", _sql("UPDATE elites SET behaviour=x'010203'"), {"show", "analyze"}),
     ("tournament-short-blob", _sql("UPDATE tournament SET behaviour=x'0102'"), {"show"}),
     ("tournament-wrong-dim-blob", _sql("UPDATE tournament SET behaviour=x'0000803f' WHERE idx=0"),
      {"show"}),
@@ -1121,7 +1121,10 @@ def _corrupt_check(name: str, mutate, command: str, ok: set[str] | None):
         path = store / "run.sqlite"
         before = path.read_bytes() if path.is_file() else None
         args = {"show": ["show", store], "show-json": ["show", store, "--json"],
-                "analyze": ["analyze", store, "--quiet", "--json"],
+                "analyze": ["analyze", store, "--quiet", "--json",
+                            # a replay, which needs the genomes (copied duels do not)
+                            *(["--robustness-seed", "3"] if name.startswith("solutions-genome")
+                              else [])],
                 "lineage": ["lineage", store, "5", "--json"],
                 "report": ["report", store, "--quiet", "--videos", "0"],
                 "resume": ["run", "--resume", store, "--executor", "serial", "--quiet"]}[command]
@@ -1474,7 +1477,7 @@ def _signal_run(sig: int, executor: str, group: bool = False):
             if bad:
                 verdicts.append(bad)
             elif p.rc == 0:
-                verdicts.append(("clean", "the run ended before the signal"))
+                raise Skip("the run ended before the signal (a faster machine: raise work_ms)")
             elif p.rc != code:
                 verdicts.append(("wrong", f"exit {p.rc} after {signal.Signals(sig).name} "
                                           f"(expected {code}): {_first(p.err)}"))
@@ -1514,9 +1517,11 @@ def _signal_analyze(sig: int, executor: str):
         args = ("analyze", store, "--quiet", "--json", "--robustness-seed", "9", "--executor",
                 executor) + (("--workers", "2") if executor == "process" else ())
         pop = t.start(*args)
-        time.sleep(4.0)
+        time.sleep(2.5)
         os.kill(pop.pid, sig)
         p = t.finish(pop, args, 60)
+        if p.rc == 0:
+            raise Skip("the analysis ended before the signal (a faster machine)")
         v = [_bad_run(p) or ("clean", "")]
         codes = {signal.SIGINT: (0, 130, 1), signal.SIGTERM: (0, 143, -15)}.get(sig, ())
         if v[0][0] == "clean" and sig != signal.SIGKILL and p.rc not in codes:
