@@ -2,7 +2,8 @@
 hostile user meets, per category, as tried / clean / traceback / wrong / lost.
 
     python benchmarks/hostile.py [--jobs 2] [--only 4,10] [--match TEXT] [--verbose]
-                                 [--json FILE] [--keep]
+                                 [--json FILE] [--keep] [--list]
+    python benchmarks/hostile.py --table FILE.json [MORE.json ...] [--verbose]
 
 Every check runs ``python -m game ...`` in subprocesses (a timeout each, a fresh temporary
 directory each) and is judged by what a user would notice:
