@@ -5,6 +5,7 @@ and every ``--json`` output is strict JSON (no ``NaN`` / ``Infinity``)."""
 import json
 import shutil
 import sqlite3
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -143,3 +144,75 @@ def test_json_output_is_strict_even_with_non_finite_numbers(run, tmp_path):
     line = CliRunner().invoke(cli, ["lineage", str(crafted), str(task), "--json"])
     assert line.exit_code == 0, line.output
     assert strict(line.stdout)[0]["genome"] == [None, 1.0, None]
+
+
+# -- replay --out where nothing can be written: one line, before the duel is replayed -------
+
+@pytest.mark.parametrize("out", ["/sys/hostile.gif", "/proc/self/hostile.gif",
+                                 "/proc/hostile/out.gif"])
+def test_a_replay_out_that_cannot_be_written_is_one_line_before_the_duel(run, out, monkeypatch):
+    from game.analysis import replay
+
+    def never(*args, **kwargs):
+        raise AssertionError("the duel was replayed before the output was checked")
+
+    monkeypatch.setattr(replay.Replayer, "from_store", never)
+    result = CliRunner().invoke(cli, ["replay", str(run), "--red", "1", "--blue", "2",
+                                      "--out", out])
+    one_error(result, f"cannot write {out}")
+
+
+def test_a_replay_into_a_read_only_folder_is_one_line_before_the_duel(run, tmp_path,
+                                                                       monkeypatch):
+    import tempfile
+
+    from game.analysis import replay
+
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    made = []
+
+    def read_only(*args, dir=None, **kwargs):  # what a user without root meets in a 0555 folder
+        if dir is not None and Path(dir).resolve() == ro.resolve():
+            raise PermissionError(13, "Permission denied")
+        made.append(dir)
+        return real(*args, dir=dir, **kwargs)
+
+    real = tempfile.mkstemp
+    monkeypatch.setattr(tempfile, "mkstemp", read_only)
+    monkeypatch.setattr(replay.Replayer, "from_store", lambda *a: pytest.fail("replayed"))
+    out = ro / "out.gif"
+    result = CliRunner().invoke(cli, ["replay", str(run), "--red", "1", "--blue", "2",
+                                      "--out", str(out)])
+    one_error(result, f"cannot write {out}: directory {ro} is not writable")
+    assert list(ro.iterdir()) == []
+
+
+def test_write_video_turns_a_failed_write_into_a_replay_error(tmp_path, monkeypatch):
+    import numpy as np
+    from game.analysis import replay
+
+    frames = np.zeros((2, 4, 4, 3), np.uint8)
+    monkeypatch.setattr(replay, "check_writable", lambda path: None)  # the folder went away
+    with pytest.raises(ReplayError, match="cannot write /sys/hostile.gif"):
+        replay.write_video(frames, "/sys/hostile.gif")
+    assert replay.write_video(frames, tmp_path / "ok.gif").stat().st_size > 0
+
+
+def test_a_replay_out_in_sys_gives_one_line_and_no_traceback_at_exit(run, tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    conn = sqlite3.connect(run / "run.sqlite")
+    red, blue = (conn.execute("SELECT id FROM solutions WHERE side = ? LIMIT 1", (s,)
+                              ).fetchone()[0] for s in ("red", "blue"))
+    conn.close()
+    env = {**os.environ, "GAME_LOAD_PLUGINS": "game-blotto"}
+    p = subprocess.run([sys.executable, "-m", "game", "replay", str(run), "--red", str(red),
+                        "--blue", str(blue), "--out", "/sys/hostile.gif"],
+                       capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert p.stderr.strip().splitlines() == [
+        "Error: cannot write /sys/hostile.gif: directory /sys is not writable (Permission "
+        "denied)"], p.stderr

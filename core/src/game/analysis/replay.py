@@ -171,7 +171,8 @@ def write_video(frames: np.ndarray, path: str | os.PathLike[str], fps: float = 1
         The path written.
 
     Raises:
-        ReplayError: unknown extension, bad frames, fps not positive, missing extra.
+        ReplayError: unknown extension, bad frames, fps not positive, missing extra, an
+            output whose folder is missing or not writable (see :func:`check_writable`).
     """
     path = Path(path)
     ext = path.suffix.lower()
@@ -191,10 +192,15 @@ def write_video(frames: np.ndarray, path: str | os.PathLike[str], fps: float = 1
         import imageio.v3 as iio
     except ImportError:
         raise ReplayError(f"writing videos needs imageio; {EXTRA_HINT}") from None
-    if not path.parent.is_dir():
-        raise ReplayError(f"cannot write {path}: directory {path.parent} does not exist")
+    check_writable(path)
     if ext == ".gif":
-        iio.imwrite(path, frames, extension=".gif", duration=1000.0 / fps, loop=0)
+        # encoded in memory, then written: imageio's Pillow writer opens the file only when it
+        # is closed, and retries (a second traceback) when it is collected after a failure
+        data = iio.imwrite("<bytes>", frames, extension=".gif", duration=1000.0 / fps, loop=0)
+        try:
+            path.write_bytes(data)
+        except OSError as exc:
+            raise ReplayError(f"cannot write {path}: {exc.strerror or exc}") from None
         return path
     try:
         import imageio_ffmpeg  # noqa: F401  (the ffmpeg binary imageio's FFMPEG plugin runs)
@@ -203,6 +209,30 @@ def write_video(frames: np.ndarray, path: str | os.PathLike[str], fps: float = 1
     pad_h, pad_w = frames.shape[1] % 2, frames.shape[2] % 2
     if pad_h or pad_w:
         frames = np.pad(frames, ((0, 0), (0, pad_h), (0, pad_w), (0, 0)), mode="edge")
-    iio.imwrite(path, frames, plugin="FFMPEG", fps=fps, codec="libx264",
-                pixelformat="yuv420p", macro_block_size=1)
+    try:
+        iio.imwrite(path, frames, plugin="FFMPEG", fps=fps, codec="libx264",
+                    pixelformat="yuv420p", macro_block_size=1)
+    except OSError as exc:
+        raise ReplayError(f"cannot write {path}: {exc.strerror or exc}") from None
     return path
+
+
+def check_writable(path: str | os.PathLike[str]) -> None:
+    """Refuse (:class:`ReplayError`, naming the file) an output whose folder does not exist
+    or cannot be written, or that is a folder. The folder is probed by creating and removing
+    a temporary file in it: ``os.access`` says yes to root on ``/sys`` and the like."""
+    import tempfile
+
+    path = Path(path)
+    folder = path.parent
+    if not folder.is_dir():
+        raise ReplayError(f"cannot write {path}: directory {folder} does not exist")
+    if path.is_dir():
+        raise ReplayError(f"cannot write {path}: it is a directory")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".game-probe-", dir=folder)
+    except OSError as exc:
+        raise ReplayError(f"cannot write {path}: directory {folder} is not writable "
+                          f"({exc.strerror or exc})") from None
+    os.close(fd)
+    os.unlink(probe)

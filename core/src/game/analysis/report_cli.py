@@ -72,11 +72,15 @@ def replay(directory, red_id, blue_id, out, fps, scale) -> None:
     The duel is played again with the run's own config and duel seed, and rendered at every
     timestep by the domain's renderer.
     """
-    from .replay import VIDEO_EXTENSIONS, Replayer, write_video
+    from .replay import VIDEO_EXTENSIONS, Replayer, ReplayError, check_writable, write_video
 
     if Path(out).suffix.lower() not in VIDEO_EXTENSIONS:  # before the duel is played
         _fail(f"cannot write {Path(out).name!r}: unknown video extension "
               f"{Path(out).suffix or '(none)'!r}; use {' or '.join(VIDEO_EXTENSIONS)}")
+    try:  # before the duel is played, too
+        check_writable(out)
+    except ReplayError as exc:
+        _fail(str(exc))
     store = None
     try:
         store = RunStore.open(directory, mode="read")
