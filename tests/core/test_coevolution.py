@@ -438,3 +438,39 @@ def test_a_per_side_descriptor_gives_each_side_its_own_part(tmp_path):
         build(resolve("blotto", overrides={"components": {"descriptor": "features"},
                                            "descriptor": {"names": "margins",
                                                           "per_side": True}}))
+
+
+def test_select_tasks_diversity_never_reads_fitness():
+    # two clusters; under diversity each task is the elite closest to its cluster's centroid:
+    # {[0,0],[1,0],[2,0]} has centroid [1,0] (id 1), {[10,10],[10,11],[10,13]} has [10,11.33]
+    # (id 4, 0.33 away); the fitnesses make those two the worst, and reversing every fitness
+    # changes nothing
+    b = [[0, 0], [1, 0], [2, 0], [10, 10], [10, 11], [10, 13]]
+    fitness = np.array([0.9, 0.1, 0.8, 0.7, 0.0, 0.6])
+    for seed in range(5):
+        chosen, messages = select_tasks(_elites(b, fitness), 2, "euclidean", "diversity", seed)
+        assert sorted(chosen) == [1, 4] and messages == []
+        again, _ = select_tasks(_elites(b, -fitness), 2, "euclidean", "diversity", seed)
+        assert again == chosen
+        # with fitness (so, mo) the fittest of each cluster: 0 (0.9) and 3 (0.7)
+        for mode in ("so", "mo"):
+            fittest, _ = select_tasks(_elites(b, fitness), 2, "euclidean", mode, seed)
+            assert sorted(fittest) == [0, 3]
+
+
+def test_select_tasks_diversity_fills_up_by_distance_not_fitness():
+    # solution 3 is elite in two archives ([0,0] and [10,0]): the clusters {[0,0]}, {[10,0]}
+    # and {[20,0],[20,1],[20,3]} (centroid [20,1.33]) give 3, then nothing new (3 is taken),
+    # then 5 (0.33 from its centroid); the one missing task is the remaining elite closest to
+    # a centroid: 4 (1.33), not 6 (1.67), however fit 6 is
+    b = [[0, 0], [10, 0], [20, 0], [20, 1], [20, 3]]
+    sid = [3, 3, 4, 5, 6]
+    for fitness in ([0.5, 0.5, 0.1, 0.2, 0.9], [0.5, 0.5, 0.9, 0.2, 0.1]):
+        chosen, messages = select_tasks(_elites(b, fitness, sid=sid), 3, "euclidean",
+                                        "diversity", 0)
+        assert sorted(chosen[:2]) == [3, 5] and chosen[2] == 4
+        assert any("1 remaining elites closest to a centroid" in m for m in messages)
+    # with fitness the fill-up takes the fittest remaining: 6 (0.9)
+    chosen, _ = select_tasks(_elites(b, [0.5, 0.5, 0.1, 0.2, 0.9], sid=sid), 3, "euclidean",
+                             "so", 0)
+    assert 6 in chosen

@@ -8,7 +8,8 @@
    clustered by K-means (scikit-learn, seeded from the run seed; unit-normalised first for
    the cosine metric) into ``n_task`` clusters, and the fittest elite of each cluster becomes a
    task. Fittest means highest fitness, then (``fitness = mo``) smaller size, then lower
-   solution id. A solution already chosen is skipped. When a cluster comes out empty, or
+   solution id; under ``fitness = diversity`` fitness is not read: the elite closest to the
+   cluster's centroid. A solution already chosen is skipped. When a cluster comes out empty, or
    holds only chosen solutions, the task set is filled back up to ``n_task`` from the best
    remaining elites, and the log says so; only when there are fewer distinct elites than
    ``n_task`` does the next generation run with fewer tasks (logged too).
@@ -139,12 +140,20 @@ def select_tasks(elites: Any, n_task: int, metric: str, fitness: str,
                  seed: int) -> tuple[list[int], list[str]]:
     """Step h: K-means over the elites' behaviours, the fittest elite of each cluster.
 
+    Under ``fitness = "diversity"`` fitness is never read (the paper's "do not use fitness",
+    as the reference does): each cluster's task is the elite closest to the cluster's
+    centroid (Euclidean, in the clustering space: unit-normalised under cosine; ties: lower
+    solution id), and the fill-up takes the remaining elites closest to their nearest
+    centroid. The reference picks the best ``[fitness, -size]`` even under SO; here SO ranks
+    by fitness then solution id (size only breaks ties under MO).
+
     Args:
         elites: an archive's ``Elites`` (arrays ``solution_id``, ``fitness``, ``size``,
             ``behaviour (N, dim)``).
         n_task: how many tasks to select.
         metric: "cosine" (behaviours are unit-normalised before clustering) or "euclidean".
-        fitness: the fitness mode ("mo" breaks fitness ties by smaller size).
+        fitness: the fitness mode ("mo" breaks fitness ties by smaller size; "diversity"
+            ranks by distance to the centroid instead of fitness).
         seed: the K-means seed.
 
     Returns:
@@ -157,18 +166,25 @@ def select_tasks(elites: Any, n_task: int, metric: str, fitness: str,
     messages: list[str] = []
     if n == 0:
         return [], ["no elites: no tasks could be selected"]
-    # fittest first: higher fitness, then (mo) smaller size, then lower solution id
-    size_key = elites.size if fitness == "mo" else np.zeros(n)
-    order = np.lexsort((elites.solution_id, size_key, -elites.fitness))
-    rank = np.empty(n, dtype=np.int64)
-    rank[order] = np.arange(n)
     x = np.asarray(elites.behaviour, dtype=np.float64)
     if metric == "cosine":
         x = x / np.maximum(np.linalg.norm(x, axis=1, keepdims=True), 1e-12)
     k = min(n_task, n)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        labels = KMeans(n_clusters=k, random_state=seed, n_init=1).fit_predict(x)
+        km = KMeans(n_clusters=k, random_state=seed, n_init=1).fit(x)
+    labels = km.labels_
+    if fitness == "diversity":
+        # never fitness: closest to its cluster's centroid first (the centroid nearest to it,
+        # Euclidean in the clustering space), then lower solution id
+        near = np.linalg.norm(x - km.cluster_centers_[labels], axis=1)
+        order = np.lexsort((elites.solution_id, near))
+    else:
+        # fittest first: higher fitness, then (mo) smaller size, then lower solution id
+        size_key = elites.size if fitness == "mo" else np.zeros(n)
+        order = np.lexsort((elites.solution_id, size_key, -elites.fitness))
+    rank = np.empty(n, dtype=np.int64)
+    rank[order] = np.arange(n)
     chosen: list[int] = []
     taken: set[int] = set()
     empty = 0
@@ -195,8 +211,9 @@ def select_tasks(elites: Any, n_task: int, metric: str, fitness: str,
             messages.append(f"{empty} of {k} K-means clusters were empty or held only chosen "
                             "solutions")
         if len(chosen) > before:
-            messages.append(f"filled the task set with {len(chosen) - before} best remaining "
-                            "elites")
+            best = ("remaining elites closest to a centroid" if fitness == "diversity"
+                    else "best remaining elites")
+            messages.append(f"filled the task set with {len(chosen) - before} {best}")
         if len(chosen) < n_task:
             messages.append(f"only {len(chosen)} distinct elites: the next generation has "
                             f"{len(chosen)} tasks instead of {n_task}")
