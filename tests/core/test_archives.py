@@ -85,7 +85,8 @@ def exact_behaviours(rng, n, metric):
 
 
 @st.composite
-def cases(draw, kinds=("growing", "cvt", "single"), styles=("gauss", "grid", "exact")):
+def cases(draw, kinds=("growing", "cvt", "cvt-data", "single"),
+          styles=("gauss", "grid", "exact")):
     kind = draw(st.sampled_from(kinds))
     metric = draw(st.sampled_from(["cosine", "euclidean"]))
     fitness = draw(st.sampled_from(["so", "mo", "diversity"]))
@@ -111,7 +112,7 @@ def cases(draw, kinds=("growing", "cvt", "single"), styles=("gauss", "grid", "ex
         "behaviour": beh,
     }
     options = {}
-    if kind == "cvt":
+    if kind == "cvt-data":
         options["fit_size"] = draw(st.integers(n_cell, n_cell + 40))
     cfg = dict(n_task=n_task, n_cell=n_cell, dim=beh.shape[1], metric=metric, fitness=fitness,
                seed=draw(st.integers(0, 5)), **options)
@@ -221,7 +222,7 @@ def test_growing_min_centroid_distance_never_decreases_once_full(case):
 
 
 @PROPS
-@given(cases(kinds=("growing", "cvt")))
+@given(cases(kinds=("growing", "cvt", "cvt-data")))
 def test_every_elite_lies_in_its_own_cell(case):
     kind, cfg, rows = case
     a = build(kind, cfg)
@@ -475,11 +476,12 @@ def test_n_cell_2_always_replaces_cell_1_on_growth():
         ("diversity", [REJECTED, REJECTED, REJECTED, REJECTED]),
     ],
 )
-@pytest.mark.parametrize("kind", ["growing", "cvt", "single"])
+@pytest.mark.parametrize("kind", ["growing", "cvt", "cvt-data", "single"])
 def test_fitness_rules(kind, rule, expected):
-    a = make(kind, n_cell=1, fitness=rule, **({"fit_size": 1} if kind == "cvt" else {}))
+    a = make(kind, n_cell=1, fitness=rule, **({"fit_size": 1} if kind == "cvt-data" else {}))
     first = add(a, [0, 0], fitness=1.0, size=2.0, sid=0).tolist()
-    assert first == ([PENDING] if kind == "cvt" else [NEW_CELL])  # cvt: fitted on that row
+    # cvt-data: fitted on that row
+    assert first == ([PENDING] if kind == "cvt-data" else [NEW_CELL])
     got = [
         int(add(a, [0.1, 0], fitness=f, size=s, sid=sid)[0])
         for f, s, sid in ((1.0, 1.0, 1), (1.0, 1.0, 2), (1.0, 3.0, 3), (5.0, 9.0, 4))
@@ -518,7 +520,7 @@ def test_multi_task_archives_are_independent():
 
 # ---------------------------------------------------------------------------------- cvt
 def test_cvt_holds_rows_until_fit_size_then_inserts_them_in_order():
-    a = make("cvt", n_cell=2, fit_size=4)
+    a = make("cvt-data", n_cell=2, fit_size=4)
     beh = [[0, 0], [0.1, 0], [10, 0], [10.1, 0], [0.05, 0], [20, 0]]
     assert add(a, beh[:3], fitness=[1.0, 2.0, 3.0]).tolist() == [PENDING] * 3
     assert a.num_elites == 0 and not a.fitted and a.num_pending == 3
@@ -534,7 +536,7 @@ def test_cvt_holds_rows_until_fit_size_then_inserts_them_in_order():
 
 
 def test_cvt_flush_fits_on_what_arrived():
-    a = make("cvt", n_cell=4, fit_size=100, seed=3)
+    a = make("cvt-data", n_cell=4, fit_size=100, seed=3)
     assert a.flush().tolist() == []  # nothing buffered: nothing to fit
     add(a, [[1, 1], [1, 1], [5, 5], [1, 1]], fitness=[1.0, 2.0, 0.0, 0.5])
     assert a.num_elites == 0
@@ -546,7 +548,7 @@ def test_cvt_flush_fits_on_what_arrived():
 
 
 def test_cvt_cosine_centroids_and_diversity_first_comer():
-    a = make("cvt", n_cell=2, fit_size=4, metric="cosine", fitness="diversity")
+    a = make("cvt-data", n_cell=2, fit_size=4, metric="cosine", fitness="diversity")
     add(a, [[1, 0], [2, 0.01], [0, 3], [0.01, 5]], fitness=[0.0, 9.0, 0.0, 9.0])
     np.testing.assert_allclose(np.linalg.norm(a.centroids(), axis=1), 1, rtol=1e-6)
     assert sorted(a.elites().solution_id.tolist()) == [0, 2]
@@ -554,18 +556,56 @@ def test_cvt_cosine_centroids_and_diversity_first_comer():
 
 def test_cvt_fit_size_must_cover_n_cell():
     with pytest.raises(ValueError, match="fit_size must be >= n_cell"):
-        make("cvt", n_cell=10, fit_size=5)
-    assert make("cvt", n_cell=20).fit_size == 200
-    assert make("cvt", n_cell=2).fit_size == 100
+        make("cvt-data", n_cell=10, fit_size=5)
+    assert make("cvt-data", n_cell=20).fit_size == 200
+    assert make("cvt-data", n_cell=2).fit_size == 100
 
 
 def test_cvt_same_seed_same_cells():
     rng = np.random.default_rng(1)
     beh = rng.standard_normal((50, 3)).astype(np.float32)
-    x, y = (make("cvt", n_cell=5, dim=3, fit_size=50, seed=4) for _ in range(2))
+    x, y = (make("cvt-data", n_cell=5, dim=3, fit_size=50, seed=4) for _ in range(2))
     add(x, beh)
     add(y, beh)
     np.testing.assert_array_equal(x.centroids(), y.centroids())
+
+
+def test_cvt_uniform_centroids_never_depend_on_the_behaviours():
+    # the paper's GAME-CVT (the reference): k-means over 10 * n_cell uniform points of
+    # [0, 1)^dim, made when the archive is made; inserting other behaviours changes nothing
+    from sklearn.cluster import KMeans
+
+    a, b = (make("cvt", n_task=2, n_cell=6, dim=3, seed=11) for _ in range(2))
+    assert a.fitted and a.num_pending == 0 and a.centroid_mode == "uniform"
+    before = a.centroids()
+    rng = np.random.default_rng(0)
+    assert (add(a, rng.random((40, 3)) * 100, task=np.array([0, 1] * 20)) != PENDING).all()
+    add(b, -rng.random((25, 3)))
+    np.testing.assert_array_equal(a.centroids(), before)
+    np.testing.assert_array_equal(b.centroids(), before)
+    points = np.random.default_rng(11).random((60, 3), dtype=np.float32)
+    expected = KMeans(n_clusters=6, n_init=1, random_state=11).fit(points).cluster_centers_
+    np.testing.assert_allclose(before, expected, rtol=1e-6)
+    assert ((before >= 0) & (before < 1)).all()
+    # another seed, other cells; cosine: the same cells, unit-normalised
+    assert not np.array_equal(make("cvt", n_cell=6, dim=3, seed=12).centroids(), before)
+    cos = make("cvt", n_cell=6, dim=3, seed=11, metric="cosine").centroids()
+    np.testing.assert_allclose(cos, before / np.linalg.norm(before, axis=1, keepdims=True),
+                               rtol=1e-5)
+    with pytest.raises(ValueError, match="fit_size is an option of centroids='data' only"):
+        make("cvt", fit_size=100)
+    with pytest.raises(ValueError, match="centroids must be 'uniform' or 'data'"):
+        make("cvt", centroids="grid")
+    assert make("cvt", centroids="data").fit_size == 100
+
+
+def test_cvt_data_centroids_follow_the_behaviours():
+    # ours (cvt-data): fitted on the generation's first behaviours
+    a, b = (make("cvt-data", n_cell=2, fit_size=4, seed=3) for _ in range(2))
+    add(a, [[0, 0], [0, 1], [10, 0], [10, 1]])
+    add(b, [[0, 0], [0, 1], [50, 0], [50, 1]])
+    assert sorted(a.centroids()[:, 0].tolist()) == [0, 10]
+    assert sorted(b.centroids()[:, 0].tolist()) == [0, 50]
 
 
 # ---------------------------------------------------------------------------------- single

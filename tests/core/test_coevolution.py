@@ -474,3 +474,25 @@ def test_select_tasks_diversity_fills_up_by_distance_not_fitness():
     chosen, _ = select_tasks(_elites(b, [0.5, 0.5, 0.1, 0.2, 0.9], sid=sid), 3, "euclidean",
                              "so", 0)
     assert 6 in chosen
+
+
+@pytest.mark.parametrize("archive", ["cvt", "cvt-data"])
+def test_game_cvt_cells_are_made_once_per_run(tmp_path, monkeypatch, archive):
+    # game-cvt (archive cvt): every generation's archive gets the run's seed and so the same
+    # uniform centroids, whatever behaviours each generation inserts; cvt-data (ours) fits
+    # each generation's own
+    from game.archives import CVTArchive
+
+    made = []
+    setup = CVTArchive._setup
+
+    def spy(self, **options):
+        setup(self, **options)
+        made.append(self)
+
+    monkeypatch.setattr(CVTArchive, "_setup", spy)
+    run(tmp_path, archive=archive, n_gen=3)
+    assert len(made) == 3 and len({a.seed for a in made}) == 1
+    assert all(a.num_elites for a in made)
+    same = [np.array_equal(a.centroids(), made[0].centroids()) for a in made[1:]]
+    assert all(same) if archive == "cvt" else not any(same)

@@ -17,7 +17,7 @@ def test_builtins_and_the_example_plugin_are_listed_as_json():
     assert data["blotto"]["components"]["domains"] == ["blotto"]
     core = data["game.builtins"]
     assert core["distribution"] == "game-core"
-    assert core["components"]["archives"] == ["growing", "cvt", "single"]
+    assert core["components"]["archives"] == ["growing", "cvt", "cvt-data", "single"]
     assert core["components"]["executors"] == ["serial", "process", "dask"]
     assert core["components"]["descriptors"] == ["features", "pixels"]
 
@@ -27,7 +27,7 @@ def test_empty_game_load_plugins_loads_only_the_builtins(monkeypatch):
     plugins.reset()
     reg = plugins.registry()
     assert reg.names("domains") == []
-    assert reg.names("archives") == ["cvt", "growing", "single"]
+    assert reg.names("archives") == ["cvt", "cvt-data", "growing", "single"]
 
 
 def test_plugins_load_once_lazily():
@@ -49,5 +49,5 @@ def test_a_misspelled_hook_fails_loudly():
 
 def test_unknown_component_names_the_choices():
     with pytest.raises(plugins.UnknownComponent, match="unknown archive 'grown'; choose from: "
-                                                       "cvt, growing, single"):
+                                                       "cvt, cvt-data, growing, single"):
         plugins.registry().get("archives", "grown")

@@ -10,12 +10,15 @@ from .hookspecs import hookimpl
 
 @hookimpl(trylast=True)
 def register_archives(register):
-    """The growing (Cluster-Elites-like), CVT and single-elite archives."""
-    from .archives import CVTArchive, GrowingArchive, SingleArchive
+    """The growing (Cluster-Elites-like), CVT (uniform and data-fitted) and single-elite archives."""
+    from .archives import CVTArchive, DataCVTArchive, GrowingArchive, SingleArchive
 
     register("growing", GrowingArchive, help="unstructured archive grown as in the paper (Alg. 3)")
     register("cvt", CVTArchive,
-             help="fixed centroids: k-means over a generation's first behaviours")
+             help="fixed centroids, one set per run: k-means over uniform points of [0, 1)^dim "
+                  "(the paper's GAME-CVT)")
+    register("cvt-data", DataCVTArchive,
+             help="ours: centroids fitted per generation by k-means over its first behaviours")
     register("single", SingleArchive, help="one elite per task (quality-only, MT-ME)")
 
 

@@ -67,7 +67,9 @@ class GenerationSearch:
             dim=self.dim,
             metric=comps.descriptor.metric,
             fitness=cfg.fitness,
-            seed=int(ctx.seed_sequence(generation, ARCHIVE).generate_state(1)[0]),
+            # the run's archive seed, the same for every generation (generation 0 has no
+            # archive): the CVT archive's uniform centroids are made once per run
+            seed=int(ctx.seed_sequence(0, ARCHIVE).generate_state(1)[0]),
         )
         self.pending: list[tuple[Any, ...]] = []
         self.pending_evals: list[tuple[Any, ...]] = []

@@ -1,4 +1,5 @@
-"""Multi-task archives: growing (Cluster-Elites variant), CVT and single-elite.
+"""Multi-task archives: growing (Cluster-Elites variant), CVT (uniform or data-fitted centroids)
+and single-elite.
 
 All share one constructor, ``Archive(*, n_task, n_cell, dim, metric, fitness, seed=0, **options)``,
 and one interface: ``add(task, solution_id, fitness, size, behaviour) -> status (B,) int8``,
@@ -19,13 +20,14 @@ from .base import (
     Elites,
     distances,
 )
-from .cvt import CVTArchive
+from .cvt import CVTArchive, DataCVTArchive
 from .growing import GrowingArchive
 from .single import SingleArchive
 
 ARCHIVES: dict[str, type[Archive]] = {
     "growing": GrowingArchive,
     "cvt": CVTArchive,
+    "cvt-data": DataCVTArchive,
     "single": SingleArchive,
 }
 
@@ -41,6 +43,7 @@ __all__ = [
     "Archive",
     "ArchiveStats",
     "CVTArchive",
+    "DataCVTArchive",
     "Elites",
     "GrowingArchive",
     "SingleArchive",

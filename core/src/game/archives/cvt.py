@@ -1,7 +1,18 @@
-"""CVT archive: fixed cells, shared by all tasks, fitted once per archive with K-means.
+"""CVT archive: fixed cells, shared by all tasks.
 
-The core makes a new archive each generation, so the cells are fitted once per generation, on the
-behaviours that generation produces first:
+Two ways to place the cells (option ``centroids``):
+
+``"uniform"`` (the default; archive ``cvt``, the paper's GAME-CVT as the reference builds it):
+the centroids are made when the archive is made, by scikit-learn ``KMeans(n_clusters=n_cell,
+n_init=n_init, random_state=seed)`` over ``10 * n_cell`` points drawn uniformly from the
+descriptor's space, [0, 1)^dim (``np.random.default_rng(seed).random``, float32), then
+unit-normalised under cosine. They depend only on ``(seed, n_cell, dim, metric, n_init)``, never
+on the behaviours inserted; the core passes every generation's archive the run's archive seed
+(``game.search``), so all tasks and all generations of a run share one set of cells (the
+reference caches them on disk for the same effect). Nothing is ever pending.
+
+``"data"`` (ours; archive ``cvt-data``): the cells are fitted on the behaviours a generation
+produces first, so each generation (the core makes a new archive each) has its own cells:
 
 - the first ``fit_size`` rows added (option ``fit_size``, default ``max(10 * n_cell, 100)``, must be
   ``>= n_cell``) are held in a buffer and reported ``PENDING``;
@@ -26,6 +37,7 @@ and the centroids, so a resumed archive fits (or has fitted) exactly the same ce
 
 from __future__ import annotations
 
+import functools
 import warnings
 from typing import Any
 
@@ -49,16 +61,23 @@ class CVTArchive(Archive):
     """Multi-task archive on fixed K-means (CVT) cells; see the module docstring."""
 
     kind = "cvt"
-    _OPTIONS = ("fit_size", "n_init")
+    _OPTIONS = ("centroids", "fit_size", "n_init")
+    _CENTROIDS = "uniform"
 
     def _setup(self, **options: Any) -> None:
         """Allocate this archive's own arrays (called by ``Archive.__init__``)."""
-        fit_size = options.get("fit_size", max(10 * self.n_cell, 100))
+        mode = options.get("centroids", self._CENTROIDS)
+        if mode not in ("uniform", "data"):
+            raise ValueError(f"centroids must be 'uniform' or 'data', got {mode!r}")
+        self.centroid_mode = mode
+        if mode == "uniform" and "fit_size" in options:
+            raise ValueError("fit_size is an option of centroids='data' only")
+        fit_size = options.get("fit_size", max(10 * self.n_cell, 100) if mode == "data" else 0)
         if isinstance(fit_size, bool) or not isinstance(fit_size, int | np.integer):
             raise ValueError(
                 f"fit_size must be an integer >= n_cell ({self.n_cell}), got {fit_size!r}"
             )
-        if fit_size < self.n_cell:
+        if mode == "data" and fit_size < self.n_cell:
             raise ValueError(f"fit_size must be >= n_cell ({self.n_cell}), got {fit_size}")
         n_init = options.get("n_init", 1)
         if isinstance(n_init, bool) or not isinstance(n_init, int | np.integer) or n_init < 1:
@@ -76,6 +95,10 @@ class CVTArchive(Archive):
         self._bbeh = np.zeros((F, D), dtype=_F32)
         self._bcount = np.zeros((), dtype=np.int64)
         self._dist = RowDistance(self.metric, N, D)
+        if mode == "uniform":
+            self._cent[:] = uniform_centroids(self.seed, N, D, self._cosine, self.n_init)
+            self._n_cent[()] = N
+            self._fitted[()] = True
 
     @property
     def fitted(self) -> bool:
@@ -161,6 +184,7 @@ class CVTArchive(Archive):
     # ----------------------------------------------------------------------------- checkpoint
     def _config(self) -> dict[str, np.ndarray]:
         out = super()._config()
+        out["config.centroids"] = np.array(self.centroid_mode)
         out["config.fit_size"] = np.array(self.fit_size, dtype=np.int64)
         out["config.n_init"] = np.array(self.n_init, dtype=np.int64)
         return out
@@ -181,3 +205,35 @@ class CVTArchive(Archive):
             }
         )
         return out
+
+
+class DataCVTArchive(CVTArchive):
+    """The CVT archive with ``centroids="data"`` (ours): cells fitted on each generation's first
+    behaviours; see the module docstring."""
+
+    kind = "cvt-data"
+    _CENTROIDS = "data"
+
+
+@functools.lru_cache(maxsize=4)
+def _uniform_centroids(seed: int, n_cell: int, dim: int, cosine: bool, n_init: int) -> np.ndarray:
+    from sklearn.cluster import KMeans
+    from sklearn.exceptions import ConvergenceWarning
+
+    points = np.random.default_rng(seed).random((10 * n_cell, dim), dtype=_F32)
+    km = KMeans(n_clusters=n_cell, n_init=n_init, random_state=seed)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        km.fit(points)
+    cent = np.asarray(km.cluster_centers_, dtype=_F32)
+    cent = unit_rows(cent) if cosine else cent
+    cent.setflags(write=False)
+    return cent
+
+
+def uniform_centroids(seed: int, n_cell: int, dim: int, cosine: bool = False,
+                      n_init: int = 1) -> np.ndarray:
+    """The ``"uniform"`` centroids: K-means over ``10 * n_cell`` uniform points of [0, 1)^dim,
+    float32 ``(n_cell, dim)``, unit rows under cosine (cached: the core remakes the archive each
+    generation with the same seed)."""
+    return _uniform_centroids(int(seed), int(n_cell), int(dim), bool(cosine), int(n_init))
