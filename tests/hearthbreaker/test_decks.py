@@ -59,13 +59,81 @@ def test_the_number_of_replaced_cards_is_geometric_with_half_at_one():
 
 
 @pytest.mark.parametrize("hero", CLASSES)
-def test_every_class_has_a_valid_starting_deck_of_basic_cards(hero):
+def test_every_class_has_a_valid_starting_deck_of_fifteen_cards_twice(hero):
     deck = starting_deck(hero)
     obeys_the_rules(deck, hero)
+    counts = Counter(deck.cards)
+    assert len(counts) == 15 and set(counts.values()) == {2}
+    assert any(pool().by_id[c].cls == hero for c in deck.cards)
+    assert deck_problem(deck, hero) is None
+
+
+def names(deck):
+    by_id = pool().by_id
+    return sorted(by_id[c].name for c in deck.cards)
+
+
+# the paper's starting decks (REFERENCE.md section 8, the reference's H/GAME.py), written out
+# here, not read from the module: 15 cards, two copies each
+WARLOCK = ["Murloc Raider", "Voidwalker", "Voodoo Doctor", "Kobold Geomancer", "River Crocolisk",
+           "Felstalker",  # the reference's "Succubus": the same card (EX1_306), renamed
+           "Drain Life", "Shadow Bolt", "Wolfrider", "Chillwind Yeti", "Hellfire", "Ogre Magi",
+           "Darkscale Healer", "Reckless Rocketeer", "War Golem"]
+PRIEST = ["Elven Archer", "Holy Smite", "Northshire Cleric", "Power Word: Shield",
+          "Voodoo Doctor", "Bloodfen Raptor", "Frostwolf Grunt", "Mind Blast",
+          "Shadow Word: Pain", "Shattered Sun Cleric", "Silverback Patriarch", "Chillwind Yeti",
+          "Sen'jin Shieldmasta", "Gurubashi Berserker", "Core Hound"]
+WARRIOR = ["Charge", "Murloc Raider", "Execute", "Frostwolf Grunt", "Heroic Strike",
+           "Murloc Tidehunter", "Fiery War Axe", "Razorfen Hunter", "Warsong Commander",
+           "Wolfrider", "Dragonling Mechanic", "Sen'jin Shieldmasta", "Gurubashi Berserker",
+           "Boulderfist Ogre", "Lord of the Arena"]
+MAGE = ["Arcane Missiles", "Murloc Raider", "Arcane Explosion", "Bloodfen Raptor",
+        "Novice Engineer", "River Crocolisk", "Arcane Intellect", "Raid Leader", "Wolfrider",
+        "Fireball", "Oasis Snapjaw", "Polymorph", "Sen'jin Shieldmasta", "Nightblade",
+        "Boulderfist Ogre"]
+
+
+@pytest.mark.parametrize(("hero", "cards"), [("warlock", WARLOCK), ("priest", PRIEST),
+                                             ("warrior", WARRIOR), ("mage", MAGE)])
+def test_the_starting_decks_are_the_papers_card_by_card(hero, cards):
+    assert names(starting_deck(hero)) == sorted(cards * 2)
+
+
+def test_no_card_of_the_papers_decks_needed_a_stand_in():
+    from game_hearthbreaker.decks import RENAMED, STARTING_DECKS
+
     p = pool()
-    assert all(p.by_id[c].rarity == "free" for c in deck.cards)
-    assert any(p.by_id[c].cls == hero for c in deck.cards)
-    assert Decks(hero, hero).named_genomes("blue") == {"starting": [deck]}
+    for hero, cards in STARTING_DECKS.items():
+        for name in cards:
+            card = next(c for c in p.cards if c.name == RENAMED.get(name, name))
+            assert card.supported and card.cls in ("neutral", hero), (hero, name)
+
+
+def test_an_unsupported_card_stands_in_for_the_nearest_supported_one():
+    from game_hearthbreaker.decks import nearest_supported
+
+    p = pool()
+    card = {c.name: c for c in p.cards}
+    # Spiteful Smith, a 5-mana 4/6 neutral minion (unsupported): among the supported
+    # non-legendary 5-mana neutral minions, Darkscale Healer (4/5), Fen Creeper (3/6) and
+    # Venture Co. Mercenary (4/5) are 1 point of attack + health away; the first by name wins
+    smith = card["Spiteful Smith"]
+    assert not smith.supported and (smith.cost, smith.atk, smith.health) == (5, 4, 6)
+    assert nearest_supported(smith, "mage").name == "Darkscale Healer"
+    assert nearest_supported(smith, "mage", taken=[card["Darkscale Healer"].id]).name == (
+        "Fen Creeper")
+    # Nozdormu, 9 mana 8/8: every other neutral minion of 8 or 9 mana is legendary, so the
+    # nearest cost is 10, where Sea Giant (8/8) is the only non-legendary one
+    assert nearest_supported(card["Nozdormu"], "mage").name == "Sea Giant"
+
+
+def test_each_side_is_given_its_own_classs_starting_deck():
+    from game.model import BLUE, RED
+
+    space = Decks("warrior", "warlock")
+    assert space.named_genomes(RED) == {"starting": [starting_deck("warrior")]}
+    assert space.named_genomes(BLUE) == {"starting": [starting_deck("warlock")]}
+    assert names(space.named_genomes(BLUE)["starting"][0]) == sorted(WARLOCK * 2)
 
 
 def test_bad_decks_say_why():

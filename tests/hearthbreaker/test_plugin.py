@@ -106,20 +106,35 @@ def test_the_me_baseline_plays_against_the_starting_deck(hearthbreaker, tmp_path
         genome = store.genomes([task])[task]
         space = build(resolve("hearthbreaker")).search_space
         assert space.from_json(genome) == starting_deck("warlock")
+        evolved = [r["generation"] for r in store.generation_rows()
+                   if store.elites(r["generation"])]
+        # a schedule that evolves Blue too (the core's sides = each-once) plays Blue against
+        # Red's starting deck: its generation 2 tasks
+        if 3 in evolved:
+            (task,) = store.tasks(2)
+            assert space.from_json(store.genomes([task])[task]) == starting_deck("warrior")
     finally:
         store.close()
-    result = invoke(hb_cli, "vs-starting", str(tmp_path / "me"), "--json", "--workers", "2")
+    assert 1 in evolved
+    out = str(tmp_path / "me")
+    result = invoke(hb_cli, "vs-starting", out, "--generation", "1", "--json", "--workers", "2")
     data = json.loads(result.output)
     assert data["generation"] == 1 and data["side"] == "red" and data["invalid"] == 0
     assert data["opponent"] == "warlock starting deck" and data["elites"] >= 1
     assert -30 <= data["max"] <= 30
     # two worker processes score exactly what one process does
-    serial = json.loads(invoke(hb_cli, "vs-starting", str(tmp_path / "me"), "--json",
+    serial = json.loads(invoke(hb_cli, "vs-starting", out, "--generation", "1", "--json",
                                "--executor", "serial").output)
     assert serial == data
-    text = invoke(hb_cli, "vs-starting", str(tmp_path / "me"), "--executor", "serial").output
+    text = invoke(hb_cli, "vs-starting", out, "--generation", "1", "--executor",
+                  "serial").output
     assert "red (warrior) elites against the warlock starting deck, 4 duels each" in text
-    bad = CliRunner().invoke(hb_cli, ["vs-starting", str(tmp_path / "me"), "--executor", "ray"])
+    if 3 in evolved:
+        blue = json.loads(invoke(hb_cli, "vs-starting", out, "--json", "--executor",
+                                 "serial").output)
+        assert blue["generation"] == 3 and blue["side"] == "blue"
+        assert blue["opponent"] == "warrior starting deck" and blue["invalid"] == 0
+    bad = CliRunner().invoke(hb_cli, ["vs-starting", out, "--executor", "ray"])
     assert bad.exit_code == 2 and bad.output.startswith("Error: unknown executor 'ray'")
 
 

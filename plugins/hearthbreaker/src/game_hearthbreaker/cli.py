@@ -70,8 +70,6 @@ def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
     from game.model import BLUE, RED, Matchup
     from game.plugins import PluginError, registry
 
-    from .decks import starting_deck
-
     store, rep = _open(directory)
     try:
         rows = {r["generation"]: r for r in store.generation_rows()}
@@ -86,7 +84,8 @@ def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
         ids = sorted({e[2] for e in elites})
         space, evaluator = rep.search_space, rep.evaluator
         opponent = BLUE if side == RED else RED
-        start = starting_deck(space.classes[opponent])
+        # the opponent side's starting deck, as the ME baseline's task (init_tasks = "starting")
+        (start,) = space.named_genomes(opponent)["starting"]
         genomes = {i: space.from_json(g) for i, g in store.genomes(ids).items()}
         seed = rep.config.duel_seed
         matchups = [Matchup(genomes[i], start, seed) if side == RED

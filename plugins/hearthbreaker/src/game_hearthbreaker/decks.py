@@ -12,11 +12,20 @@ A genome's size (GAME-MO prefers smaller) is the deck's total mana cost: at equa
 the cheaper deck.
 
 The starting deck of a class (the ME baseline's only task, and the opponent of
-``game hearthbreaker vs-starting``): Blizzard's basic decks are not in hearthstone-data, so
-ours is built by a fixed rule from the class's Basic cards (rarity ``FREE``): two copies of
-each of its supported Basic class cards, then two copies of supported Basic neutral minions
-that fill the mana curve, cheapest first (round-robin over costs 1 to 7, in id order within a
-cost) up to 30 cards.
+``game hearthbreaker vs-starting``) is the paper's: the reference code's list of 15 Basic
+cards per class, two copies of each (:data:`STARTING_DECKS`, written under the names the
+reference used). Two rules turn a name into one of our cards (:func:`starting_card`): a card
+Blizzard has renamed since 2014 is looked up under its new name (:data:`RENAMED`: Succubus is
+Felstalker, EX1_306, the same 2-mana 4/3 Warlock minion that discards a random card); a card the
+engine does not support would be replaced by :func:`nearest_supported`: the supported,
+non-legendary card of the same type (minion, spell, weapon), of the card's class or neutral,
+not already in the deck, nearest in cost, then in attack + health (minions and weapons), ties
+broken by name. With the shipped card data every card of the nine decks is supported, so no
+card is replaced (a test checks it); the plugin README lists the one renamed card.
+
+Before these decks, ours was built by a rule (two of each supported Basic class card, then
+Basic neutral minions filling the curve); it had no reason once the paper's decks were known,
+and is gone.
 """
 
 from __future__ import annotations
@@ -29,7 +38,7 @@ import attrs
 import numpy as np
 from game.components import SearchSpace, Variation
 
-from .cards import CLASSES, MINION, Card, Pool, pool
+from .cards import CLASSES, Card, Pool, pool
 
 DECK_SIZE = 30
 
@@ -106,20 +115,87 @@ def mutate(deck: Deck, rng: np.random.Generator, p: Pool | None = None) -> Deck:
     return Deck.of(deck.hero, cards)
 
 
-def starting_deck(hero: str, p: Pool | None = None) -> Deck:
-    """The class's starting deck (see the module docstring for the rule)."""
+#: The paper's starting decks (the reference code's lists, Hearthbreaker/GAME.py): 15 cards of
+#: each class, two copies each, in the reference's order and under its names.
+STARTING_DECKS: dict[str, tuple[str, ...]] = {
+    "mage": ("Arcane Missiles", "Murloc Raider", "Arcane Explosion", "Bloodfen Raptor",
+             "Novice Engineer", "River Crocolisk", "Arcane Intellect", "Raid Leader",
+             "Wolfrider", "Fireball", "Oasis Snapjaw", "Polymorph", "Sen'jin Shieldmasta",
+             "Nightblade", "Boulderfist Ogre"),
+    "hunter": ("Arcane Shot", "Stonetusk Boar", "Timber Wolf", "Tracking", "Bloodfen Raptor",
+               "River Crocolisk", "Ironforge Rifleman", "Raid Leader", "Razorfen Hunter",
+               "Silverback Patriarch", "Houndmaster", "Multi-Shot", "Oasis Snapjaw",
+               "Stormpike Commando", "Core Hound"),
+    "druid": ("Innervate", "Claw", "Elven Archer", "Mark of the Wild", "River Crocolisk",
+              "Wild Growth", "Healing Touch", "Silverback Patriarch", "Chillwind Yeti",
+              "Oasis Snapjaw", "Darkscale Healer", "Nightblade", "Boulderfist Ogre",
+              "Lord of the Arena", "Core Hound"),
+    "paladin": ("Blessing of Might", "Goldshire Footman", "Hand of Protection",
+                "Light's Justice", "Stonetusk Boar", "Holy Light", "Ironforge Rifleman",
+                "Raid Leader", "Gnomish Inventor", "Hammer of Wrath", "Stormwind Knight",
+                "Nightblade", "Stormpike Commando", "Lord of the Arena", "Stormwind Champion"),
+    "priest": ("Elven Archer", "Holy Smite", "Northshire Cleric", "Power Word: Shield",
+               "Voodoo Doctor", "Bloodfen Raptor", "Frostwolf Grunt", "Mind Blast",
+               "Shadow Word: Pain", "Shattered Sun Cleric", "Silverback Patriarch",
+               "Chillwind Yeti", "Sen'jin Shieldmasta", "Gurubashi Berserker", "Core Hound"),
+    "rogue": ("Backstab", "Deadly Poison", "Elven Archer", "Goldshire Footman",
+              "Sinister Strike", "Bloodfen Raptor", "Novice Engineer", "Sap",
+              "Ironforge Rifleman", "Dragonling Mechanic", "Gnomish Inventor",
+              "Stormwind Knight", "Assassinate", "Nightblade", "Stormpike Commando"),
+    "shaman": ("Ancestral Healing", "Frost Shock", "Stonetusk Boar", "Frostwolf Grunt",
+               "Rockbiter Weapon", "Windfury", "Raid Leader", "Wolfrider", "Chillwind Yeti",
+               "Hex", "Sen'jin Shieldmasta", "Booty Bay Bodyguard", "Frostwolf Warlord",
+               "Boulderfist Ogre", "Reckless Rocketeer"),
+    "warlock": ("Murloc Raider", "Voidwalker", "Voodoo Doctor", "Kobold Geomancer",
+                "River Crocolisk", "Succubus", "Drain Life", "Shadow Bolt", "Wolfrider",
+                "Chillwind Yeti", "Hellfire", "Ogre Magi", "Darkscale Healer",
+                "Reckless Rocketeer", "War Golem"),
+    "warrior": ("Charge", "Murloc Raider", "Execute", "Frostwolf Grunt", "Heroic Strike",
+                "Murloc Tidehunter", "Fiery War Axe", "Razorfen Hunter", "Warsong Commander",
+                "Wolfrider", "Dragonling Mechanic", "Sen'jin Shieldmasta",
+                "Gurubashi Berserker", "Boulderfist Ogre", "Lord of the Arena"),
+}
+
+#: the reference's names of cards that hearthstone-data knows under a later name
+RENAMED = {"Succubus": "Felstalker"}  # EX1_306, renamed by Blizzard since 2014
+
+
+def nearest_supported(card: Card, hero: str, taken: Sequence[str] = (),
+                      p: Pool | None = None) -> Card:
+    """The supported card that stands in for ``card`` in a ``hero`` deck.
+
+    Among the supported, non-legendary (two copies are wanted) cards of ``card``'s type, of
+    ``card``'s class or neutral, playable by ``hero`` and not in ``taken`` (ids): the nearest in
+    cost, then in attack + health (0 for spells), ties by name.
+    """
     p = p or pool()
-    own = [c for c in p.cards if c.supported and c.basic and c.cls == hero]
-    cards = [c.id for c in own for _ in range(limit(c))][:DECK_SIZE]
-    neutral = [c for c in p.cards if c.supported and c.basic and c.cls == "neutral"
-               and c.kind == MINION]
-    by_cost = {cost: [c for c in neutral if c.cost == cost] for cost in range(1, 8)}
-    while len(cards) < DECK_SIZE and any(by_cost.values()):
-        for cost in range(1, 8):
-            if by_cost[cost] and len(cards) < DECK_SIZE:
-                card = by_cost[cost].pop(0)
-                cards += [card.id] * min(2, DECK_SIZE - len(cards))
-    return Deck.of(hero, cards)
+    options = [c for c in p.cards if c.supported and not c.legendary and c.kind == card.kind
+               and c.cls in (card.cls, "neutral") and c.cls in (hero, "neutral")
+               and c.id not in taken and c.id != card.id]
+    return min(options, key=lambda c: (abs(c.cost - card.cost),
+                                       abs(c.atk - card.atk) + abs(c.health - card.health),
+                                       c.name))
+
+
+def starting_card(name: str, hero: str, taken: Sequence[str] = (),
+                  p: Pool | None = None) -> Card:
+    """Our card for the reference's card ``name`` in ``hero``'s starting deck: the card of
+    that name (or of its new name, :data:`RENAMED`), or its :func:`nearest_supported`."""
+    p = p or pool()
+    wanted = RENAMED.get(name, name)
+    card = next((c for c in p.cards if c.name == wanted and c.cls in ("neutral", hero)), None)
+    if card is None:
+        raise KeyError(f"no {hero} or neutral card named {wanted!r}")
+    return card if card.supported else nearest_supported(card, hero, taken, p)
+
+
+def starting_deck(hero: str, p: Pool | None = None) -> Deck:
+    """The class's starting deck: the paper's 15 cards (:data:`STARTING_DECKS`), two of each."""
+    p = p or pool()
+    ids: list[str] = []
+    for name in STARTING_DECKS[hero]:
+        ids.append(starting_card(name, hero, ids, p).id)
+    return Deck.of(hero, [cid for cid in ids for _ in range(2)])
 
 
 # -- deck codes ---------------------------------------------------------------------------------

@@ -13,12 +13,12 @@ deck, then of Blue's), ``results`` (shares of duels Red won, drawn, Blue won), `
 mean number of turns, both players' together) and ``minions`` (the share of minion cards in
 Red's deck, then Blue's).
 
-The ``mana`` descriptor (Euclidean, 4-D) is the ``mana`` feature: the paper's descriptor,
-the deck's mana cost mean and standard deviation, for both decks. The core's convention is
-that a duel's behaviour is shared by both sides (a descriptor is not told which side
-evolves), so it holds both decks' pairs, as ``handcrafted`` does in wrestling: inside one
-task's archive the opponent's pair is a constant, so distances there are the paper's 2-D
-ones; across tasks (K-means task selection) the opponent's pair counts too.
+The ``mana`` descriptor (Euclidean) is the ``mana`` feature divided by ten: the paper's
+descriptor, a deck's mana cost mean and standard deviation. It describes a deck, not the duel,
+so it is ``per_side`` (:attr:`game.components.Descriptor.per_side`): a duel's behaviour holds
+Red's pair then Blue's (4 numbers, all kept for tournament duels in the run store), and each
+side's archives, CVT centroids and K-means task selection see only the 2-D pair of their own
+deck, as in the paper (the opponent's pair takes no part in any distance).
 """
 
 from __future__ import annotations
