@@ -103,8 +103,8 @@ def test_a_run_completes_is_shown_and_replayed(parabellum, tmp_path):
     store.close()
     features = json.loads(rows[0][3])
     # every feature is small enough to be stored here (the core keeps those of <= 256 values)
-    assert set(features) == {"actions_red", "actions_blue", "remaining_health", "end_step",
-                             "unit_positions"}
+    assert set(features) == {"actions_red", "actions_blue", "remaining_health", "mean_health",
+                             "end_step", "unit_positions"}
     assert len(features["actions_red"]) == 7
     assert all(json.loads(g[0]).startswith(("F(", "S(", "A(", "C(")) for g in genomes)
     red, blue, fitness = rows[0][:3]

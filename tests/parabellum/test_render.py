@@ -74,14 +74,25 @@ def test_positions_are_every_unit_at_the_probe_steps_in_map_widths(battle):
 
 def test_handcrafted_is_remaining_health_and_time_to_the_end(battle):
     ev, o = battle
+    health = o.trajectory.health.astype(float)  # row 0: the start, row t: after step t
+    end = int(o.features["end_step"][0])
+    # the reference's: each side's mean unit share of its health at the end step, and the time
     d = Handcrafted()
     d.bind(ev, None)
     (b,) = d.describe([o], None)
-    health = o.trajectory.health.astype(float)
+    share = health[end] / health[0]
+    half = share.size // 2
+    assert b.tolist() == pytest.approx([share[:half].mean(), end / 30, share[half:].mean(),
+                                        end / 30], abs=1e-6)
+    assert ((0 <= b) & (b <= 1)).all() and b[1] > 0
+    # ours: both sides' remaining health at the end, and the time
+    ours = Handcrafted(variant="ours")
+    ours.bind(ev, None)
+    (b,) = ours.describe([o], None)
     assert b[0] == pytest.approx(health[-1].sum() / health[0].sum(), abs=1e-6)
-    assert b[1] == pytest.approx(o.features["end_step"][0] / 30)
+    assert b[1] == pytest.approx(end / 30)
     assert 0 <= b[0] <= 1 and 0 < b[1] <= 1
-    assert d.describe([], None).shape == (0, 2)
+    assert ours.describe([], None).shape == (0, 2)
 
 
 def test_vision_descriptors_get_five_frames_at_steps_20_to_100(parabellum):

@@ -21,7 +21,7 @@ from __future__ import annotations
 from game import Option, hookimpl
 
 from .battle import ACTION_KINDS, MAX_UNITS_PER_TYPE, UNITS
-from .descriptors import Handcrafted, Positions
+from .descriptors import VARIANTS, Handcrafted, Positions
 from .evaluator import Battle, BattleRecord
 from .render import MapRenderer
 from .trees import TreeError, parse, unparse
@@ -89,7 +89,11 @@ def register_descriptors(register):
     register("parabellum-positions", Positions,
              help="all units' positions at steps 25, 50, 75, 100 (parabellum)")
     register("parabellum-handcrafted", Handcrafted,
-             help="average remaining health and time until a side is wiped out (parabellum)")
+             options={"variant": Option("reference", choices=VARIANTS,
+                                        help="reference: each side's [mean health, time], "
+                                             "cosine, per side; ours: [both sides' remaining "
+                                             "health, time], Euclidean")},
+             help="remaining health and time until a side is wiped out (parabellum)")
 
 
 @hookimpl

@@ -8,9 +8,29 @@ unit keeps the position where it fell: its slot then moves no more, which is wha
 the battle would show up to its disappearance, and keeps the dimension fixed. Units keep
 their order (Red's first, by type), so slot ``k`` is the same unit in every duel.
 
-``handcrafted`` (Euclidean, 2-D; the paper's "GAME-SO (Handcrafted)"): the average remaining
-health of both sides at the end (as a fraction of the start, in [0, 1]) and the time until one
-side is wiped out, or the end of the battle, divided by the number of steps (in (0, 1]).
+``positions`` has no reference code (the authors' repository does not hold it), so it is ours
+as defined above.
+
+``handcrafted`` (the paper's "GAME-SO (Handcrafted)": "the average remaining health and the
+time before completion (i.e., one side wins or 100 steps timeout)"), ``descriptor.variant``:
+
+- ``reference`` (the default): as the reference code defines it, each side's own pair
+  [mean over the side's units of health / maximum health when the battle is decided,
+  end step / steps] with the cosine distance. It describes one side, so it is ``per_side``
+  (:attr:`game.components.Descriptor.per_side`): the duel's behaviour is Red's pair then
+  Blue's, ``[red health, time, blue health, time]``, and each side's archives hold only its
+  own pair. It reads the evaluator's ``mean_health`` (taken at ``end_step``, where the
+  reference takes it) and ``end_step``. The time is the number of steps played (the step at
+  which a side's last unit fell, or ``steps``); the reference divides the 0-based index of
+  that step, one less, so a decided battle's time here is 1/100 above the reference's (both
+  are 1 for a battle that runs to the end).
+- ``ours`` (before the reference was read): one pair for the duel, [the mean of Red's and
+  Blue's remaining health as fractions of their total starting health at the end, end step /
+  steps], Euclidean, shared by both sides. Kept for its distance: the cosine distance between
+  two non-negative pairs sees only their angle, so under it the reference's 2-D descriptor is
+  in effect 1-D (the ratio of health to time: an untouched side at the time limit, (1, 1), is
+  the same behaviour as a half-dead side that won at step 50, (0.5, 0.5)), where Euclidean
+  keeps both numbers.
 """
 
 from __future__ import annotations
@@ -33,14 +53,31 @@ class Positions(FeaturesDescriptor):
         super().__init__(names="unit_positions")
 
 
+#: ``descriptor.variant`` of ``handcrafted``: the reference's (default), or ours before it
+VARIANTS = ("reference", "ours")
+
+
 class Handcrafted(Descriptor):
-    """Average remaining health and time until a side is wiped out, both in [0, 1]."""
+    """Remaining health and time until a side is wiped out (see the module docstring).
 
-    metric = "euclidean"
-    needs = frozenset({"remaining_health", "end_step"})
-    dim = 2
+    ``variant="reference"``: ``[red mean health, time, blue mean health, time]``, cosine,
+    ``per_side``. ``variant="ours"``: ``[mean remaining health of both sides, time]``,
+    Euclidean, shared by both sides.
+    """
 
-    def __init__(self):
+    metric = "cosine"
+    needs = frozenset({"mean_health", "end_step"})
+    dim = 4
+    per_side = True
+
+    def __init__(self, variant: str = "reference"):
+        if variant not in VARIANTS:
+            raise ValueError(f"descriptor.variant must be one of {', '.join(VARIANTS)}, "
+                             f"got {variant!r}")
+        self.variant = variant
+        if variant == "ours":
+            self.metric, self.dim, self.per_side = "euclidean", 2, False
+            self.needs = frozenset({"remaining_health", "end_step"})
         self.n_steps = 100
 
     def bind(self, evaluator, renderer) -> None:
@@ -48,8 +85,14 @@ class Handcrafted(Descriptor):
         self.n_steps = int(evaluator.n_steps)
 
     def describe(self, outcomes: Sequence, frames: np.ndarray | None) -> np.ndarray:
-        """``(batch, 2)`` float32: (mean remaining health, end step / steps)."""
-        rows = [(float(np.mean(o.features["remaining_health"])),
-                 float(np.asarray(o.features["end_step"]).ravel()[0]) / self.n_steps)
-                for o in outcomes]
-        return np.asarray(rows, dtype=np.float32).reshape(len(rows), 2)
+        """``(batch, dim)`` float32: each side's (mean health, end step / steps) for the
+        reference variant, (mean remaining health of both, end step / steps) for ours."""
+        rows = []
+        for o in outcomes:
+            time = float(np.asarray(o.features["end_step"]).ravel()[0]) / self.n_steps
+            if self.variant == "ours":
+                rows.append((float(np.mean(o.features["remaining_health"])), time))
+            else:
+                red, blue = (float(h) for h in np.asarray(o.features["mean_health"]).ravel())
+                rows.append((red, time, blue, time))
+        return np.asarray(rows, dtype=np.float32).reshape(len(rows), self.dim)

@@ -19,6 +19,11 @@ feature               length  meaning
                               flattened (too large to be kept in the run store; descriptors
                               and custom analyses read it from the outcome)
 ``remaining_health``  2       Red's and Blue's remaining health as a fraction of the start
+``mean_health``       2       Red's and Blue's mean over its units of health / maximum health
+                              when the battle is decided (the ``end_step``: one side's last
+                              unit fell, or the end), as the reference's handcrafted
+                              descriptor measures it; a unit's share counts the same whatever
+                              its type (a 2-health archer as a 24-health spearman)
 ``end_step``          1       the step at which one side had no living unit left, or
                               ``steps`` when both still had some
 ``unit_positions``    2560    every unit's position at the ``probes`` steps (25, 50, 75,
@@ -110,7 +115,7 @@ class Battle(Evaluator):
         self.outcome_bytes = (steps + 1) * self.n_units * 5
         self.features = {"actions_red": len(ACTION_KINDS), "actions_blue": len(ACTION_KINDS),
                          "unit_actions": self.n_units * len(ACTION_KINDS),
-                         "remaining_health": 2, "end_step": 1,
+                         "remaining_health": 2, "mean_health": 2, "end_step": 1,
                          "unit_positions": len(self.probe_steps) * self.n_units * 2}
         self.pad_sizes = tuple(s for s in PAD_SIZES if s < batch) + (batch,)
         table = unit_table(units)
@@ -215,6 +220,7 @@ class Battle(Evaluator):
         alive = hs > 0
         wiped = ~alive[:, :half].any(1) | ~alive[:, half:].any(1)
         end_step = int(np.argmax(wiped)) + 1 if wiped.any() else self.n_steps
+        decided = hs[end_step - 1] / max_h  # each unit's share of its health at that step
         probes = np.array(self.probe_steps) - 1
         positions = np.concatenate([start[None], ps]).astype(np.float16)
         health = np.concatenate([max_h[None], hs]).round().astype(np.uint8)
@@ -226,6 +232,8 @@ class Battle(Evaluator):
                 "unit_actions": acts.astype(np.float32).ravel(),
                 "remaining_health": np.array([end_red / start_red, end_blue / start_blue],
                                              np.float32),
+                "mean_health": np.array([decided[:half].mean(), decided[half:].mean()],
+                                        np.float32),
                 "end_step": np.array([end_step], np.float32),
                 "unit_positions": (ps[probes] / MAP).astype(np.float32).ravel(),
             },
