@@ -185,7 +185,9 @@ def test_a_two_dimensional_descriptor_gets_an_archive_heat_map(runs):
         pixels = np.asarray(im.convert("RGB"))
     assert (pixels[..., 0] > pixels[..., 2] + 60).any()  # red bins drawn
     assert (pixels[..., 2] > pixels[..., 0] + 60).any()  # blue bins drawn
-    assert "raw 2-D descriptor" in page.section(raw, "pca")
+    # the reference's binning: the plane min-max normalised (game analyze --raw-units: raw)
+    assert "2-D descriptor, min&ndash;max normalised" in page.section(raw, "pca")
+    assert "plane, min&ndash;max normalised" in page.section(raw, "coverage")
     store.close()
 
 

@@ -115,6 +115,60 @@ def test_side_measures_divide_by_every_cell_of_the_grid():
     assert out["qd_score"]["red"]["1"] == pytest.approx(2.0 / 16)
 
 
+def test_coverage_and_qd_score_are_also_cumulative_over_generations():
+    from game.analysis import side_measures
+    from game.analysis.tournament import Tournament
+
+    # Red tasks 1 (gen 1) and 2 (gen 3), Blue tasks 3 (gen 2) and 4 (gen 4); 10 x 10 grid
+    t = Tournament(red_ids=np.array([1, 2]), blue_ids=np.array([3, 4]),
+                   red_gens={1: np.array([0]), 3: np.array([1])},
+                   blue_gens={2: np.array([0]), 4: np.array([1])},
+                   fitness_red=np.zeros((2, 2)), fitness_blue=np.zeros((2, 2)),
+                   valid=np.ones((2, 2), bool), features=np.empty((2, 2), object))
+    s = np.array([[0.2, 0.6], [1.0, 0.4]])  # Red's score; Blue's is 1 - s
+    # duel cells: (1, 3) -> 0, (1, 4) -> 55, (2, 3) -> 0, (2, 4) -> 99
+    xy = np.array([[[0.01, 0.01], [0.55, 0.55]], [[0.01, 0.02], [0.99, 0.99]]])
+    out = side_measures(t, s, {"red": xy, "blue": xy}, False, 10, 0.1)
+    # Red gen 1: cells 0 (0.2), 55 (0.6); gen 3: cells 0 (1.0), 99 (0.4)
+    # cumulative at gen 3: cells 0 max(0.2, 1.0), 55 0.6, 99 0.4 -> 3 cells, QD 2.0 / 100
+    assert out["coverage"]["red"] == {"1": pytest.approx(0.02), "3": pytest.approx(0.02)}
+    assert out["qd_score"]["red"] == {"1": pytest.approx(0.008), "3": pytest.approx(0.014)}
+    assert out["coverage_cumulative"]["red"] == {"1": pytest.approx(0.02),
+                                                 "3": pytest.approx(0.03)}
+    assert out["qd_score_cumulative"]["red"] == {"1": pytest.approx(0.008),
+                                                 "3": pytest.approx(0.02)}
+    # Blue gen 2: cell 0 max(0.8, 0.0); gen 4: cells 55 (0.4), 99 (0.6)
+    # cumulative at gen 4: cells 0 0.8, 55 0.4, 99 0.6 -> 3 cells, QD 1.8 / 100
+    assert out["coverage"]["blue"] == {"2": pytest.approx(0.01), "4": pytest.approx(0.02)}
+    assert out["coverage_cumulative"]["blue"] == {"2": pytest.approx(0.01),
+                                                  "4": pytest.approx(0.03)}
+    assert out["qd_score_cumulative"]["blue"] == {"2": pytest.approx(0.008),
+                                                  "4": pytest.approx(0.018)}
+
+
+def test_a_2d_plane_is_min_max_normalised_before_binning_unless_raw_units():
+    from game.analysis import side_measures
+    from game.analysis.measures import minmax, unit_bin_cells
+
+    # raw points (0.1, 0.1), (0.12, 0.12), (0.2, 0.2): min-max -> (0, 0), (0.2, 0.2), (1, 1)
+    (scaled,) = minmax([np.array([[0.1, 0.1], [0.12, 0.12], [0.2, 0.2]])])
+    np.testing.assert_allclose(scaled, [[0, 0], [0.2, 0.2], [1, 1]])
+    # cells of side 0.25: 4 x 4; (1, 1) falls in the last cell (3, 3) = 15
+    assert unit_bin_cells(scaled, 0.25)[0].tolist() == [0, 0, 15]
+    assert unit_bin_cells(scaled, 0.25)[1] == 16
+    assert unit_bin_cells(scaled, 0.05)[1] == 400  # the reference's Hearthbreaker table
+    t = _two_by_two_tournament()
+    s = np.array([[0.2, 0.6], [1.0, 0.4]])
+    raw = np.array([[[0.1, 0.1], [0.12, 0.12]], [[0.2, 0.2], [0.2, 0.2]]])
+    (norm,) = minmax([raw])
+    # min-max: cells 0, 0, 15, 15 -> 2 of 16; raw units: all four in cell (0, 0) -> 1 of 16
+    out = side_measures(t, s, {"red": norm, "blue": norm}, True, 100, 0.25)
+    assert out["coverage"]["red"]["1"] == pytest.approx(2 / 16)
+    assert out["qd_score"]["red"]["1"] == pytest.approx((0.6 + 1.0) / 16)
+    out = side_measures(t, s, {"red": raw, "blue": raw}, True, 100, 0.25, raw_units=True)
+    assert out["coverage"]["red"]["1"] == pytest.approx(1 / 16)
+
+
 def test_novelty_counts_ranking_vectors_not_seen_before():
     # rows: tasks; generation 1 = rows 0, 1; generation 3 = rows 2 (same ranking as row 0), 3
     s = np.array([[0.9, 0.1, 0.5], [0.1, 0.9, 0.5], [0.8, 0.2, 0.4], [0.5, 0.5, 0.9]])
@@ -160,6 +214,12 @@ def test_analyze_plays_every_pair_reuses_the_runs_duels_and_is_stored(tmp_path):
             assert 0 <= result["qd_score"][side][g] <= result["coverage"][side][g]
             assert 0 <= result["novelty"][side][g] <= 1
     assert result["novelty"]["red"]["1"] == 1.0  # the first generation is all new
+    for side in ("red", "blue"):  # cumulative: never below the generation's, never falling
+        gens = list(map(str, result["generations"][side]))
+        for key in ("coverage", "qd_score"):
+            cum = [result[f"{key}_cumulative"][side][g] for g in gens]
+            assert cum[0] == result[key][side][gens[0]] and cum == sorted(cum)
+            assert all(c >= result[key][side][g] for c, g in zip(cum, gens, strict=True))
     points = tournament_points(store)
     assert points["xy"].shape == (len(rows), 2)
     assert points["xy"].min() >= 0 and points["xy"].max() <= 1
@@ -287,6 +347,10 @@ def test_commands_print_json_and_fail_in_one_line(tmp_path):
     out = CliRunner().invoke(cli, ["analyze", run, "--json", "--quiet"])
     assert out.exit_code == 0, out.output
     assert json.loads(out.output)["generations"] == {"red": [1], "blue": [2]}
+    assert {"coverage", "coverage_cumulative", "qd_score", "qd_score_cumulative"} <= set(
+        json.loads(out.output))
+    out = CliRunner().invoke(cli, ["analyze", run, "--raw-units", "--quiet"])
+    assert out.exit_code == 0 and "cum cov" in out.output, out.output
     for args, message in (
         (["analyze", run, "--generations", "1-7", "--quiet"], "generation 3 is out of range"),
         (["analyze", run, "--generations", "1", "--quiet"], "needs generations of both sides"),
@@ -308,16 +372,21 @@ def test_a_per_side_descriptor_is_analysed_on_each_sides_own_half(tmp_path):
     # two fields: each side's half of `allocations` is its own 2-D allocation, binned raw
     store = make_run(tmp_path, n_gen=2, components={"descriptor": "features"},
                      domain={"fields": 2}, descriptor={"names": "allocations", "per_side": True})
-    result = analyze(store)
-    assert result["per_side"] is True and result["pca"] is None
     genomes = store.genomes(list(range(store.meta("next_id"))))
-    for side in ("red", "blue"):
-        points = tournament_points(store, side)
-        assert len(points["xy"])
-        ids = points[f"{side}_id"]
-        np.testing.assert_allclose(points["xy"], [genomes[int(i)] for i in ids], atol=1e-6)
-        for g in map(str, result["generations"][side]):
-            assert 0 < result["coverage"][side][g] <= 1
+    # the reference's: each side's plane min-max normalised; raw_units: the raw allocations
+    for raw_units in (False, True):
+        result = analyze(store, raw_units=raw_units)
+        assert result["per_side"] is True and result["pca"] is None
+        assert result["grid"] == {"bin_size": 0.1, "plane": "raw" if raw_units else "min-max"}
+        for side in ("red", "blue"):
+            points = tournament_points(store, side)
+            assert len(points["xy"])
+            raw = np.array([genomes[int(i)] for i in points[f"{side}_id"]], float)
+            lo, hi = raw.min(axis=0), raw.max(axis=0)
+            expected = raw if raw_units else (raw - lo) / np.where(hi > lo, hi - lo, 1)
+            np.testing.assert_allclose(points["xy"], expected, atol=1e-6)
+            for g in map(str, result["generations"][side]):
+                assert 0 < result["coverage"][side][g] <= 1
     # higher-dimensional halves: one PCA per side, its own points for each side
     store = make_run(tmp_path, "pca", n_gen=2, components={"descriptor": "features"},
                      descriptor={"names": "allocations", "per_side": True})
@@ -333,7 +402,7 @@ def test_compare_bins_a_raw_2d_descriptor_per_side(tmp_path):
                     descriptor={"names": "allocations", "per_side": True})
     stores = [make_run(tmp_path, f"s{seed}", seed=seed, **settings) for seed in (1, 2)]
     result = compare(stores, ["s1", "s2"], top=3, bin_size=0.25)
-    assert result["pca"] is None and result["grid"] == {"bin_size": 0.25}
+    assert result["pca"] is None and result["grid"] == {"bin_size": 0.25, "plane": "min-max"}
     for row in result["table"]:
         for side in ("red", "blue"):
             # at most 16 cells of side 0.25 in the unit square

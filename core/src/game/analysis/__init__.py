@@ -1,7 +1,8 @@
 """Analysis of runs, as the paper measures them (section "Measures" and the case studies).
 
 :func:`analyze` plays (or reuses) the intergenerational tournament of a run and computes, per
-generation and side: Elo (:mod:`.elo`), coverage and QD-score on a 2-D PCA grid, the share of
+generation and side: Elo (:mod:`.elo`), coverage and QD-score on a 2-D PCA grid (per
+generation and cumulative), the share of
 new ranking vectors (open-endedness), solution size and behavioural complexity
 (:mod:`.measures`); optionally seed robustness. The result is stored as JSON in the run store
 (meta key ``analysis``) and the 2-D points in ``analysis_points``; everything reads the run
@@ -96,12 +97,15 @@ def project(stores_and_tournaments: list[tuple[RunStore, Tournament]], seed: int
     return [proj.scale(p) for p in out], proj
 
 
-def duel_points(stores_and_tournaments: list[tuple[RunStore, Tournament]], descriptor: Any
+def duel_points(stores_and_tournaments: list[tuple[RunStore, Tournament]], descriptor: Any,
+                raw_units: bool = False
                 ) -> tuple[list[dict[str, np.ndarray]], dict[str, Any] | None]:
     """Each tournament's 2-D duel points, keyed as :func:`side_parts`, and the PCA's explained
-    variance by side (None when the behaviours, or each side's half, are 2-D and used raw).
+    variance by side (None when the behaviours, or each side's half, are 2-D: no PCA).
 
-    One PCA is fitted over every given tournament (per side for a per-side descriptor).
+    One PCA is fitted over every given tournament (per side for a per-side descriptor). A 2-D
+    plane is min-max normalised over every given tournament (per side likewise), as the
+    reference does, unless ``raw_units`` (its raw values).
     """
     from ..components import archive_dim
 
@@ -115,6 +119,10 @@ def duel_points(stores_and_tournaments: list[tuple[RunStore, Tournament]], descr
                 for rows, cols, x in behaviours(store, t, part=part):
                     pts[rows, cols] = x
                 runs[k][key] = pts
+            if not raw_units:
+                scaled = measures.minmax([run[key] for run in runs])
+                for run, pts in zip(runs, scaled, strict=True):
+                    run[key] = pts
         else:
             points, proj = project(stores_and_tournaments, part=part)
             for k, pts in enumerate(points):
@@ -124,31 +132,44 @@ def duel_points(stores_and_tournaments: list[tuple[RunStore, Tournament]], descr
 
 
 def side_measures(t: Tournament, s: np.ndarray, points: dict[str, np.ndarray] | None,
-                  raw2d: bool, bins: int, bin_size: float
+                  raw2d: bool, bins: int, bin_size: float, raw_units: bool = False
                   ) -> dict[str, dict[str, dict[str, float]]]:
-    """Coverage, QD-score and novelty per generation for both sides of one tournament.
+    """Coverage, QD-score and novelty per generation for both sides of one tournament, and
+    coverage and QD-score cumulative over the side's generations (``coverage_cumulative``,
+    ``qd_score_cumulative``: the duels of every generation up to each, on the same grid).
 
-    ``points``: each side's ``(R, B, 2)`` points of the duels (see :func:`by_side`).
+    ``points``: each side's ``(R, B, 2)`` points of the duels (see :func:`by_side`), in
+    [0, 1] unless ``raw_units`` (a 2-D plane's raw values, binned as they are).
     """
-    out: dict[str, dict[str, dict[str, float]]] = {"coverage": {}, "qd_score": {}, "novelty": {}}
+    out: dict[str, dict[str, dict[str, float]]] = {
+        "coverage": {}, "qd_score": {}, "coverage_cumulative": {}, "qd_score_cumulative": {},
+        "novelty": {}}
     for side, gens, mine in (("red", t.red_gens, s), ("blue", t.blue_gens, 1.0 - s.T)):
         out["novelty"][side] = {str(g): v for g, v in measures.novelty(mine, gens).items()}
         if points is None:
             continue
         pts = points[side] if side == "red" else points[side].transpose(1, 0, 2)
-        cov, qd = {}, {}
+        cov, qd, cov_cum, qd_cum = {}, {}, {}, {}
+        seen_cells, seen_values = [], []
         for g, rows in sorted(gens.items()):
             xy = pts[rows].reshape(-1, 2)
             val = mine[rows].reshape(-1)
             ok = np.isfinite(xy).all(axis=1) & np.isfinite(val)
-            if raw2d:
+            if raw2d and raw_units:
                 cells = measures.bin_cells(xy[ok], bin_size)
                 n_cells = int(np.ceil(1 / bin_size)) ** 2
+            elif raw2d:
+                cells, n_cells = measures.unit_bin_cells(xy[ok], bin_size)
             else:
                 cells = measures.grid_cells(xy[ok], bins)
                 n_cells = bins * bins
             cov[str(g)], qd[str(g)] = measures.coverage_qd(cells, val[ok], n_cells)
+            seen_cells.append(cells)
+            seen_values.append(val[ok])
+            cov_cum[str(g)], qd_cum[str(g)] = measures.coverage_qd(
+                np.concatenate(seen_cells), np.concatenate(seen_values), n_cells)
         out["coverage"][side], out["qd_score"][side] = cov, qd
+        out["coverage_cumulative"][side], out["qd_score_cumulative"][side] = cov_cum, qd_cum
     return out
 
 
@@ -175,8 +196,8 @@ def check_robustness_seed(seed: int, duel_seed: int) -> None:
 
 def analyze(store: RunStore, generations: list[int] | None = None, *, executor: str = "serial",
             workers: int | None = None, bins: int = 100, bin_size: float = 0.1,
-            robustness_seed: int | None = None, reporter: Reporter | None = None
-            ) -> dict[str, Any]:
+            raw_units: bool = False, robustness_seed: int | None = None,
+            reporter: Reporter | None = None) -> dict[str, Any]:
     """Play (or reuse) the intergenerational tournament and compute the paper's measures.
 
     Args:
@@ -184,7 +205,9 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
         generations: generations of both sides in the tournament (default: 1..n_gen).
         executor, workers: how missing duels are evaluated.
         bins: PCA grid resolution (cells per axis).
-        bin_size: cell side for 2-D descriptors, binned directly on their raw values.
+        bin_size: cell side for 2-D descriptors (no PCA), on their plane min-max normalised
+            to [0, 1] (the reference's).
+        raw_units: bin a 2-D descriptor's raw values instead (taken in [0, 1]).
         robustness_seed: also replay the tournament with this duel seed and report the
             change (mean and mean absolute fitness change, Spearman of the Elo ratings); not
             negative, not the run's own duel seed (:class:`AnalysisError`).
@@ -215,12 +238,12 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     from ..config import build
 
     descriptor = build(config).descriptor
-    (pts,), explained = duel_points([(store, t)], descriptor)
+    (pts,), explained = duel_points([(store, t)], descriptor, raw_units)
     raw2d = explained is None
     timings["projection"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    per_side = side_measures(t, s, by_side(pts), raw2d, bins, bin_size)
+    per_side = side_measures(t, s, by_side(pts), raw2d, bins, bin_size, raw_units)
     timings["coverage_novelty"] = time.perf_counter() - t0
 
     ids = [*map(int, t.red_ids), *map(int, t.blue_ids)]
@@ -246,7 +269,8 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
         "pca": None if raw2d else {"explained_variance_ratio": explained["red"],
                                    "explained_by_side": explained},
         "per_side": descriptor.per_side,
-        "grid": {"bin_size": bin_size} if raw2d else {"bins": bins},
+        "grid": ({"bin_size": bin_size, "plane": "raw" if raw_units else "min-max"} if raw2d
+                 else {"bins": bins}),
         "duels": int(t.valid.size),
         "invalid_duels": int((~t.valid).sum()),
         "seed_robustness": None,

@@ -73,7 +73,10 @@ def _grid_and_executor_options(command):
                      help="PCA grid cells per axis."),
         click.option("--bin-size", type=FiniteRange(MIN_BIN_SIZE, 1.0), default=0.1,
                      show_default=True,
-                     help="Cell side for 2-D descriptors (binned on their raw values, in [0, 1])."),
+                     help="Cell side for 2-D descriptors (no PCA), on their plane min-max "
+                          "normalised to [0, 1] as the reference does."),
+        click.option("--raw-units", is_flag=True,
+                     help="Bin a 2-D descriptor's raw values (taken in [0, 1]) instead."),
         click.option("--executor", default="serial", show_default=True,
                      callback=known_executor),
         click.option("--workers", type=click.IntRange(min=1)),
@@ -92,8 +95,8 @@ def _grid_and_executor_options(command):
 @_grid_and_executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the analysis as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def analyze(directory, generations, robustness_seed, bins, bin_size, executor, workers, as_json,
-            quiet):
+def analyze(directory, generations, robustness_seed, bins, bin_size, raw_units, executor, workers,
+            as_json, quiet):
     """Intergenerational tournament, Elo, coverage, QD-score, novelty, size of a run."""
     from . import analyze as run_analysis
     from .tournament import parse_generations, run_config
@@ -110,7 +113,8 @@ def analyze(directory, generations, robustness_seed, bins, bin_size, executor, w
         gens = parse_generations(generations, have) if generations else None
         with _reporter(quiet) as reporter:
             return run_analysis(store, gens, executor=executor, workers=workers, bins=bins,
-                                bin_size=bin_size, robustness_seed=robustness_seed,
+                                bin_size=bin_size, raw_units=raw_units,
+                                robustness_seed=robustness_seed,
                                 reporter=reporter)
 
     result = _guard(go)
@@ -127,13 +131,15 @@ def _print(result) -> None:
 
     table = Table(title=f"intergenerational tournament: {result['duels']} duels "
                         f"({result['invalid_duels']} invalid)")
-    for col in ("side", "gen", "elo", "coverage", "qd_score", "novelty", "size"):
+    for col in ("side", "gen", "elo", "coverage", "qd_score", "cum cov", "cum qd",
+                "novelty", "size"):
         table.add_column(col, justify="right")
     for side in ("red", "blue"):
         for g in map(str, result["generations"][side]):
-            table.add_row(side, g, f"{result['elo'][side][g]:.1f}",
-                          f"{result['coverage'][side].get(g, float('nan')):.4f}",
-                          f"{result['qd_score'][side].get(g, float('nan')):.4f}",
+            measured = [f"{result.get(k, {}).get(side, {}).get(g, float('nan')):.4f}"
+                        for k in ("coverage", "qd_score", "coverage_cumulative",
+                                  "qd_score_cumulative")]
+            table.add_row(side, g, f"{result['elo'][side][g]:.1f}", *measured,
                           f"{result['novelty'][side][g]:.2f}", f"{result['size'][side][g]:.2f}")
     console = Console()
     console.print(table)
@@ -168,7 +174,7 @@ def lineage(directory, solution_id, as_json):
 @_grid_and_executor_options
 @click.option("--json", "as_json", is_flag=True, help="Print the comparison as JSON.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def compare(directories, top, bins, bin_size, executor, workers, as_json, quiet):
+def compare(directories, top, bins, bin_size, raw_units, executor, workers, as_json, quiet):
     """Compare runs: round-robin Elo of their best solutions, Mann-Whitney U, coverage."""
     from pathlib import Path
 
@@ -186,7 +192,7 @@ def compare(directories, top, bins, bin_size, executor, workers, as_json, quiet)
         with _reporter(quiet) as reporter:
             return run_compare(stores, list(directories), top=top, executor=executor,
                                workers=workers, bins=bins, bin_size=bin_size,
-                               reporter=reporter)
+                               raw_units=raw_units, reporter=reporter)
 
     result = _guard(go)
     for s in stores:
@@ -200,7 +206,8 @@ def compare(directories, top, bins, bin_size, executor, workers, as_json, quiet)
 
     table = Table(title=f"round-robin of the best {top} per side and run", box=box.SIMPLE_HEAD)
     cols = {"run": "run", "variant": "variant", "elo_mean": "Elo", "coverage_red": "cov R",
-            "coverage_blue": "cov B", "qd_score_red": "QD R", "qd_score_blue": "QD B"}
+            "coverage_blue": "cov B", "qd_score_red": "QD R", "qd_score_blue": "QD B",
+            "coverage_cumulative_red": "cum. cov R", "coverage_cumulative_blue": "cum. cov B"}
     for title in cols.values():
         table.add_column(title)
     for row in result["table"]:

@@ -9,7 +9,9 @@
 4. Runs with the same configuration apart from the seed form a variant; Mann-Whitney U tests
    (two-sided) between every pair of variants on their picks' Elo values, Bonferroni-corrected
    (p times the number of pairs, capped at 1).
-5. Coverage and QD-score side by side, on one PCA fitted over the tournaments of every run.
+5. Coverage and QD-score side by side, on one PCA fitted over the tournaments of every run (a
+   2-D descriptor's plane min-max normalised over every run, or raw with ``raw_units``): the
+   mean over generations, and the cumulative value over all of them.
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ def variant_of(config: dict[str, Any]) -> tuple[str, dict[str, Any]]:
 
 def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor: str = "serial",
             workers: int | None = None, bins: int = 100, bin_size: float = 0.1,
-            reporter: Reporter | None = None
+            raw_units: bool = False, reporter: Reporter | None = None
             ) -> dict[str, Any]:
     """Compare runs; returns JSON-compatible results (see the module docstring)."""
     from scipy.stats import mannwhitneyu
@@ -133,17 +135,22 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
 
     # one joint PCA over every run (per side for a per-side descriptor), or raw 2-D points
     points, explained = duel_points(list(zip(stores, tournaments, strict=True)),
-                                    comps.descriptor)
+                                    comps.descriptor, raw_units)
     table = []
     for k, t in enumerate(tournaments):
         sc = scores(t, domain)
-        m = side_measures(t, sc, by_side(points[k]), explained is None, bins, bin_size)
+        m = side_measures(t, sc, by_side(points[k]), explained is None, bins, bin_size,
+                          raw_units)
         row = {"run": names[k], "variant": variants[variant_of(stores[k].meta("config"))[0]][
             "label"], "elo_mean": float(np.mean(per_run[k])),
             "elo_median": float(np.median(per_run[k]))}
         for side in ("red", "blue"):
             row[f"coverage_{side}"] = float(np.mean(list(m["coverage"][side].values())))
             row[f"qd_score_{side}"] = float(np.mean(list(m["qd_score"][side].values())))
+            # cumulative: over all the run's generations of the side (its last value)
+            for key in ("coverage_cumulative", "qd_score_cumulative"):
+                last = m[key][side]
+                row[f"{key}_{side}"] = last[max(last, key=int)] if last else 0.0
         table.append(row)
     return {
         "runs": names,
@@ -154,5 +161,6 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
         "mann_whitney": tests,
         "table": table,
         "pca": None if explained is None else {"explained_variance_ratio": explained["red"]},
-        "grid": {"bins": bins} if explained is not None else {"bin_size": bin_size},
+        "grid": ({"bins": bins} if explained is not None else
+                 {"bin_size": bin_size, "plane": "raw" if raw_units else "min-max"}),
     }

@@ -4,12 +4,16 @@ open-endedness (new ranking vectors), behavioural complexity (action entropy).
 Coverage and QD-score (paper, "Visual Diversity"): behaviours are projected on the two first
 principal components of one PCA fitted over every behaviour being compared (a seeded sample
 of at most ``PCA_SAMPLE`` of them when there are more), min-max scaled to [0, 1], and binned on a
-``bins x bins`` grid (100 x 100 in the paper). A 2-D descriptor is binned directly with cells of
-``bin_size`` (0.1 in the paper's Hearthbreaker comparison). A side's elites in a generation are,
-per cell, the best score among the duels its tasks played; coverage is the share of occupied
-cells, QD-score the sum of the elites' scores divided by the number of cells (the mean over all
-cells, empty ones counting 0). Scores, not raw fitness, are used so that the QD-score is
-non-negative and comparable across domains.
+``bins x bins`` grid (100 x 100 in the paper). A 2-D descriptor needs no PCA: its plane is
+min-max normalised to [0, 1] (each axis over every point being compared, as the reference does)
+and binned with square cells of side ``bin_size`` (:func:`unit_bin_cells`; the reference's
+Hearthbreaker table uses 0.05, its Elo grid 0.1); ``raw_units`` keeps the raw values instead
+(:func:`bin_cells`, values taken in [0, 1]). A side's elites in a generation are, per cell, the
+best score among the duels its tasks played; coverage is the share of occupied cells, QD-score
+the sum of the elites' scores divided by the number of cells (the mean over all cells, empty
+ones counting 0). Both are also given cumulatively, as the reference plots them: over the duels
+of the side's generations up to and including each one, on the same grid. Scores, not raw
+fitness, are used so that the QD-score is non-negative and comparable across domains.
 """
 
 from __future__ import annotations
@@ -57,6 +61,27 @@ def grid_cells(xy: np.ndarray, bins: int) -> np.ndarray:
     """Cell index of each point of ``xy`` ``(n, 2)`` in [0, 1]² on a ``bins x bins`` grid."""
     ij = np.clip((np.asarray(xy) * bins).astype(np.int64), 0, bins - 1)
     return ij[:, 0] * bins + ij[:, 1]
+
+
+def minmax(points: list[np.ndarray]) -> list[np.ndarray]:
+    """Points ``(..., 2)`` min-max scaled to [0, 1], each axis over all of ``points`` together
+    (NaN rows ignored; an axis without spread maps to 0)."""
+    flat = np.concatenate([np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in points])
+    ok = np.isfinite(flat).all(axis=1)
+    lo = flat[ok].min(axis=0) if ok.any() else np.zeros(2)
+    hi = flat[ok].max(axis=0) if ok.any() else np.ones(2)
+    span = np.where(hi > lo, hi - lo, 1.0)
+    return [(np.asarray(p, dtype=np.float64) - lo) / span for p in points]
+
+
+def unit_bin_cells(xy: np.ndarray, bin_size: float) -> tuple[np.ndarray, int]:
+    """Cell index of each point of ``xy`` ``(n, 2)`` in [0, 1]² on square cells of side
+    ``bin_size`` (``ceil(1 / bin_size)`` per axis, 1 itself in the last), and the number of
+    cells."""
+    per_axis = int(np.ceil(1 / bin_size - 1e-9))
+    ij = np.clip(np.floor(np.asarray(xy, dtype=np.float64) / bin_size).astype(np.int64), 0,
+                 per_axis - 1)
+    return ij[:, 0] * per_axis + ij[:, 1], per_axis * per_axis
 
 
 def bin_cells(xy: np.ndarray, bin_size: float) -> np.ndarray:

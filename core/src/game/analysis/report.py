@@ -402,13 +402,18 @@ def _elo_section(folder: Path, analyses: list[dict[str, Any]], names: list[str])
 
 def _coverage_section(folder: Path, analyses: list[dict[str, Any]], names: list[str]) -> str:
     name = _measure_plot(folder, "coverage.png", analyses, names,
-                         [("coverage", "coverage"), ("qd_score", "QD-score")])
+                         [("coverage", "coverage"), ("qd_score", "QD-score"),
+                          ("coverage_cumulative", "cumulative coverage"),
+                          ("qd_score_cumulative", "cumulative QD-score")])
     if name is None:
         return _note("No coverage: the tournament has no valid duel with a behaviour.")
     grid = _dict(analyses[0].get("grid"))
     if "bin_size" in grid:
-        where = (f"square cells of side {num(grid['bin_size'], '{:g}')} on the raw 2-D "
-                 "descriptor (it is 2-D, so no PCA is needed)")
+        # an analysis without "plane" is older than min-max binning: it binned raw values
+        plane = ("raw 2-D descriptor" if grid.get("plane", "raw") == "raw" else
+                 "2-D descriptor's plane, min&ndash;max normalised")
+        where = (f"square cells of side {num(grid['bin_size'], '{:g}')} on the {plane} "
+                 "(it is 2-D, so no PCA is needed)")
     else:
         bins = num(grid.get("bins", 100))
         where = (f"a {bins}&times;{bins} grid over the 2-D PCA of all tournament behaviours, "
@@ -417,9 +422,14 @@ def _coverage_section(folder: Path, analyses: list[dict[str, Any]], names: list[
             + _note(f"Each generation's tournament duels placed on {where}; coverage is the "
                     "share of cells holding a duel of the side's "
                     "generation, QD-score the sum over cells of the side's best score there "
-                    "(the domain's score of a duel, in [0, 1]) divided by the number of cells.")
+                    "(the domain's score of a duel, in [0, 1]) divided by the number of cells; "
+                    "cumulative: over the side's generations up to each.")
             + _measure_table(analyses[0], [("coverage", "coverage", "{:.3f}"),
-                                           ("qd_score", "QD-score", "{:.3f}")]))
+                                           ("qd_score", "QD-score", "{:.3f}"),
+                                           ("coverage_cumulative", "cumulative coverage",
+                                            "{:.3f}"),
+                                           ("qd_score_cumulative", "cumulative QD-score",
+                                            "{:.3f}")]))
 
 
 def _novelty_section(folder: Path, analyses: list[dict[str, Any]], names: list[str]) -> str:
@@ -480,7 +490,9 @@ def _pca_section(folder: Path, store: RunStore, analysis: dict[str, Any]) -> str
                 f"{100 * ratio[1]:.0f}% of the variance), min&ndash;max scaled to [0, 1]")
     else:
         labels = ["descriptor 1", "descriptor 2"]
-        what = "the raw 2-D descriptor of every duel of the intergenerational tournament"
+        raw = _dict(analysis.get("grid")).get("plane", "raw") == "raw"
+        what = (("the raw 2-D descriptor" if raw else "the 2-D descriptor, min&ndash;max "
+                 "normalised to [0, 1],") + " of every duel of the intergenerational tournament")
     per_side = bool(analysis.get("per_side"))
     if per_side:
         what += (", each side on its own half of the behaviour (a per-side descriptor"

@@ -11,9 +11,10 @@ card it replaces, so a replacement always changes the deck).
 A genome's size (GAME-MO prefers smaller) is the deck's total mana cost: at equal fitness,
 the cheaper deck.
 
-The starting deck of a class (the ME baseline's only task, and the opponent of
-``game hearthbreaker vs-starting``) is the paper's: the reference code's list of 15 Basic
-cards per class, two copies of each (:data:`STARTING_DECKS`, written under the names the
+The starting deck of a class (the ME baseline's task: each side evolves against the other
+class's starting deck, ``init_tasks = "starting"``, :meth:`Decks.named_genomes`; and the
+opponent of ``game hearthbreaker vs-starting``) is the paper's: the reference code's list
+of 15 Basic cards per class, two copies of each (:data:`STARTING_DECKS`, written under the names the
 reference used). Two rules turn a name into one of our cards (:func:`starting_card`): a card
 Blizzard has renamed since 2014 is looked up under its new name (:data:`RENAMED`: Succubus is
 Felstalker, EX1_306, the same 2-mana 4/3 Warlock minion that discards a random card); a card the
