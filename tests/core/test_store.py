@@ -346,6 +346,27 @@ def _sql(*statements):
     return lambda d: sql(d, *statements)
 
 
+def _zero_last_page(d):
+    """The last page zeroed: a file SQLite's integrity check fails, which no query may read."""
+    path = d / "run.sqlite"
+    data = bytearray(path.read_bytes())
+    size = int.from_bytes(data[16:18], "big") or 65536
+    data[len(data) - size:] = bytes(size)
+    path.write_bytes(bytes(data))
+
+
+def _config(**change):
+    def damage(d):
+        conn = sqlite3.connect(d / "run.sqlite")
+        with conn:
+            config = json.loads(conn.execute("SELECT value FROM meta WHERE key = 'config'")
+                                .fetchone()[0])
+            conn.execute("UPDATE meta SET value = ? WHERE key = 'config'",
+                         (json.dumps({**config, **change}),))
+        conn.close()
+    return damage
+
+
 def _replace(content):
     def damage(d):
         (d / "run.sqlite").unlink()
@@ -387,10 +408,30 @@ DAMAGES = {
     **{f"parents-{n}": _sql(f"UPDATE solutions SET parents = '{v}' WHERE id IN"
                             " (SELECT solution_id FROM tasks WHERE generation = 2)")
        for n, v in (("dangling", "[999999]"), ("bad-json", "{oops"), ("not-a-list", '"x"'))},
+    "zeroed-last-page": _zero_last_page,
+    "config-n-gen-text": _config(n_gen="ten"),
+    "config-domain-list": _config(domain=[1]),
+    "generation-row-deleted": _sql("DELETE FROM generations WHERE generation = 1"),
+    "dangling-elite-generation": _sql("UPDATE elites SET generation = 77 WHERE rowid ="
+                                      " (SELECT MIN(rowid) FROM elites)"),
+    "solutions-emptied": _sql("DELETE FROM solutions"),
+    "wrong-dim-duel-behaviour": _sql("UPDATE tournament SET behaviour = x'0000803f'"
+                                     " WHERE idx = 0"),
+    "dangling-duel-blue": _sql("UPDATE tournament SET blue_id = 999999 WHERE idx = 1"),
     "not-sqlite": _replace(b"this is not a database\n" * 100),
     "random-bytes": _replace(np.random.default_rng(0).bytes(8192)),
     "directory": _replace(None),
 }
+
+
+#: damages that show (and analyze, and every writer) must refuse, not only read: what they
+#: would show or analyse is wrong (the audit's category 4, benchmarks/hostile.py)
+REFUSED = {"zeroed-last-page", "config-n-gen-text", "config-domain-list",
+           "generation-row-deleted", "dangling-elite-generation", "solutions-emptied",
+           "dangling-task", "dangling-elite", "dangling-duel", "dangling-duel-blue"}
+#: damages only analyze must refuse (show does not read behaviours)
+REFUSED_BY_ANALYZE = {"wrong-dim-duel-behaviour", "short-duel-behaviour", "odd-duel-behaviour",
+                      "text-duel-behaviour"}
 
 
 @pytest.mark.parametrize("name", sorted(DAMAGES))
@@ -404,13 +445,17 @@ def test_a_damaged_store_gives_one_error_line_never_a_traceback(valid_run, tmp_p
     before = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
     for args in (["show", run], ["show", run, "--json"]):
         result = invoke(*args)
-        if result.exit_code != 0:
-            one_error_line(result, run)
+        if result.exit_code != 0 or name in REFUSED:
+            assert "the store is damaged" in one_error_line(result, run) or name not in REFUSED
         assert (hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
                 ) == before, "show changed the store"
     result = invoke("analyze", run, "--quiet", "--json")
-    if result.exit_code != 0:
-        one_error_line(result, run)
+    if result.exit_code != 0 or name in REFUSED | REFUSED_BY_ANALYZE:
+        line = one_error_line(result, run)
+        if name in REFUSED | REFUSED_BY_ANALYZE:
+            assert "the store is damaged" in line, line
+            assert hashlib.sha256(path.read_bytes()).hexdigest() == before, (
+                "analyze wrote into a damaged store")
     result = invoke("lineage", run, lineage_of, "--json")
     if result.exit_code != 0:
         one_error_line(result, run)

@@ -40,6 +40,16 @@ Safety (a store is data that people exchange, and runs are long):
 - Every SQLite, JSON or blob error met while reading or writing becomes one
   :class:`StoreError` naming the file ("the store is damaged", "the disk is full", ...);
   a failed write is rolled back, so the store stays resumable.
+- What a store holds is checked before it is used (:meth:`RunStore.check`): every open checks
+  the schema and the config's types; ``game show`` and every writer (``game run --resume``,
+  ``game analyze``, ``game report``, before anything is written: nothing is ever written into a
+  damaged store) check in SQL that tasks, elites and duels name stored solutions and stored
+  generations, and that behaviours are float32 blobs of one length per generation. Page-level
+  damage is found by SQLite's ``PRAGMA quick_check``, which reads the whole file: measured on a
+  128 MB store, 0.13 s when the file is in the page cache and 2.0 s when it is not (about
+  1.6 s per 100 MB, over the 1 s per 100 MB a summary may cost), so writers and ``game analyze``
+  always run it, and ``game show`` only on stores up to :data:`QUICK_CHECK_READ_BYTES` (under
+  a second even from a cold disk); a larger store shown with damaged pages nobody reads shows.
 """
 
 from __future__ import annotations
@@ -69,6 +79,9 @@ FILENAME = "run.sqlite"
 LOCKNAME = "run.lock"
 #: how long a writer waits for read commands (``game show``...) that hold the shared lock
 READER_WAIT_S = 10.0
+#: the largest store that readers (``game show``) check page by page (``PRAGMA quick_check``,
+#: about 1.6 s per 100 MB from a cold disk); writers check every store
+QUICK_CHECK_READ_BYTES = 48 * 2**20
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -590,6 +603,7 @@ class RunStore:
                     f"holds an older store format (schema {version}: checkpoints in the old "
                     "pickled format, which GAME no longer loads since it could run code); it "
                     "can be read (game show, analyze without caching) but not written")
+            store.check(pages=True)  # nothing is written into a damaged store
             with _guard(path):
                 raw.execute("PRAGMA busy_timeout=10000")
                 raw.execute("PRAGMA journal_mode=WAL")
@@ -628,7 +642,73 @@ class RunStore:
             raise self._damaged("meta holds no config") from None
         if not isinstance(config, dict) or not isinstance(config.get("plugin"), str):
             raise self._damaged("the config in meta is not a run's settings")
+        self._check_config_types(config)
         return version
+
+    def _check_config_types(self, config: dict[str, Any]) -> None:
+        """Refuse a stored config whose core settings have the wrong types (``n_gen="ten"``):
+        only types, since a config a newer GAME wrote may hold keys and bounds this one lacks."""
+        from .config import CORE_OPTIONS, ConfigError, _typed
+
+        for key, option in CORE_OPTIONS.items():
+            if key in config:
+                try:
+                    _typed(key, config[key], option.default)
+                except ConfigError:
+                    raise self._damaged(f"the config in meta has {key} = {config[key]!r}, not "
+                                        f"a {type(option.default).__name__}") from None
+        for key in ("components", "domain", "descriptor"):
+            if not isinstance(config.get(key, {}), dict):
+                raise self._damaged(f"the config in meta has {key} = {config[key]!r}, not a "
+                                    "table")
+
+    def check(self, pages: bool | None = None) -> None:
+        """Refuse a damaged store with one :class:`StoreError` naming it ("the store is
+        damaged (...)"), cheaply, in SQL: tasks, elites and tournament duels that name a
+        solution or a generation the store does not hold, and behaviours that are not float32
+        blobs of one length per generation. ``pages``: also run SQLite's ``PRAGMA
+        quick_check`` (reads the whole file; ``None``: only on stores up to
+        :data:`QUICK_CHECK_READ_BYTES`)."""
+        if pages is None:
+            try:
+                pages = self.path.stat().st_size <= QUICK_CHECK_READ_BYTES
+            except OSError:
+                pages = False
+        if pages:
+            problems = [r[0] for r in self.conn.execute("PRAGMA quick_check(1)")]
+            if problems != ["ok"]:
+                first = " ".join(str(problems[0] if problems else "no answer").split())[:200]
+                raise self._damaged(f"SQLite's quick_check fails: {first}")
+        for table, what, column in (("tasks", "task", "idx"), ("elites", "elite", "cell"),
+                                    ("tournament", "duel", "idx")):
+            for ref in (("red_id", "blue_id") if table == "tournament" else ("solution_id",)):
+                row = self.conn.execute(
+                    f"SELECT generation, {column}, {ref} FROM {table} WHERE NOT EXISTS"
+                    f" (SELECT 1 FROM solutions WHERE id = {table}.{ref}) LIMIT 1").fetchone()
+                if row is not None:
+                    raise self._damaged(f"{what} {row[1]} of generation {row[0]} names solution "
+                                        f"{row[2]}, which is not in the solutions table")
+            row = self.conn.execute(
+                f"SELECT generation FROM {table} WHERE NOT EXISTS (SELECT 1 FROM generations"
+                f" WHERE generation = {table}.generation) LIMIT 1").fetchone()
+            if row is not None:
+                raise self._damaged(f"generation {row[0]} has {table} but no row in the "
+                                    "generations table")
+        for table, what in (("elites", "elite"), ("tournament", "duel")):
+            row = self.conn.execute(
+                f"SELECT generation, typeof(behaviour), length(behaviour) FROM {table}"
+                " WHERE behaviour IS NOT NULL AND (typeof(behaviour) != 'blob'"
+                " OR length(behaviour) % 4 != 0) LIMIT 1").fetchone()
+            if row is not None:
+                raise self._damaged(f"a{'n' if what[0] == 'e' else ''} {what} behaviour of "
+                                    f"generation {row[0]} is a {row[1]} of {row[2]} bytes, not "
+                                    "float32 values")
+            row = self.conn.execute(
+                f"SELECT generation FROM {table} WHERE behaviour IS NOT NULL GROUP BY generation"
+                " HAVING COUNT(DISTINCT length(behaviour)) > 1 LIMIT 1").fetchone()
+            if row is not None:
+                raise self._damaged(f"the {what} behaviours of generation {row[0]} have "
+                                    "different lengths")
 
     @staticmethod
     def _connect(path: Path) -> sqlite3.Connection:

@@ -12,7 +12,11 @@ from .store import RunStore
 
 
 def summarise(store: RunStore) -> dict[str, Any]:
-    """Per generation: side, phase, tasks (ids and genome digests), elite fitness, counts."""
+    """Per generation: side, phase, tasks (ids and genome digests), elite fitness, counts.
+
+    A damaged store is refused first (:meth:`RunStore.check`: its references in SQL, its
+    pages on a store small enough to read whole quickly), one line naming it."""
+    store.check()
     config = store.meta("config")
     generations = []
     timings = {}

@@ -31,10 +31,16 @@ def open_for_analysis(directory: str, command: str, opener=None) -> RunStore:
 
     opener = opener or (lambda d, mode, command: RunStore.open(d, mode=mode, command=command))
     store = opener(directory, "read", command)
-    if stored(store) is not None:
-        return store
-    store.close()
-    return opener(directory, "cache", command)
+    if stored(store) is None:
+        store.close()
+        store = opener(directory, "cache", command)  # a writer checked the store on opening
+    if not store.writable:
+        try:  # a damaged store is refused, never analysed (its stored analysis neither)
+            store.check(pages=True)
+        except BaseException:
+            store.close()
+            raise
+    return store
 
 
 def _reporter(quiet: bool):

@@ -20,7 +20,7 @@ def ancestry(store: RunStore, solution_id: int) -> list[dict[str, Any]]:
     """
     first = store.solution(int(solution_id))
     if first is None:
-        raise AnalysisError(f"solution {solution_id} does not exist in this run")
+        raise AnalysisError(f"solution {solution_id} does not exist in this run ({store.path})")
     out = [first]
     seen = {first["id"]}
     frontier = list(first["parents"])
