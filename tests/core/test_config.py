@@ -70,8 +70,9 @@ def test_a_domain_preset_refines_the_core_preset_of_the_same_name():
     plugins.register_plugin(P, "me-plugin")
     try:
         config = resolve("blotto-me", ["me"])
-        # the core's me (one generation, one task), then the domain's own settings
-        assert (config.n_gen, config.n_task, config.n_cell, config.budget) == (1, 1, 7, 99)
+        # the core's me (each side once, one task), then the domain's own settings
+        assert (config.sides, config.n_task, config.n_cell, config.budget) == (
+            "each-once", 1, 7, 99)
         assert resolve("blotto", ["me"]).n_cell == resolve("blotto").n_cell
     finally:
         plugins.unregister_plugin("me-plugin")

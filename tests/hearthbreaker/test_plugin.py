@@ -38,9 +38,14 @@ def test_the_presets_have_the_papers_settings(hearthbreaker):
                                                       "budget": 10000}
     # the one-sided ME baseline: `--preset me` is the core's me refined by the domain's
     me = resolve("hearthbreaker", ["me"])
-    assert {k: me.core[k] for k in keys} == {"n_gen": 1, "n_task": 1, "n_cell": 1000,
-                                             "budget": 40000}
-    assert me.init_tasks == "starting"
+    assert {k: me.core[k] for k in keys} == {"n_gen": 8, "n_task": 1, "n_cell": 1000,
+                                             "budget": 10000}
+    assert me.init_tasks == "starting" and me.sides == "each-once"
+    # each side: 40,000 evaluations, the paper's GAME run's total split between the sides
+    from game.schedule import schedule
+
+    assert [(s.side, s.budget) for s in schedule(me) if s.evolve] == [("red", 40000),
+                                                                     ("blue", 40000)]
     assert resolve("hearthbreaker", ["quick"]).core["budget"] == 800
 
 
@@ -98,8 +103,8 @@ def test_a_small_run_completes_and_its_decks_export_as_deck_codes(hearthbreaker,
 
 def test_the_me_baseline_plays_against_the_starting_deck(hearthbreaker, tmp_path):
     # the preset's own settings, only smaller
-    settings = {"n_cell": 10, "budget": 30, "n_init": 6, "batch_size": 8,
-                "domain": {"n_duels": 4}}
+    settings = {"n_gen": 2, "n_cell": 10, "budget": 30, "n_init": 6, "batch_size": 8,
+                "domain": {"n_duels": 4}}  # each side: n_gen x budget // 2 = 30 evaluations
     store = make_run(tmp_path / "me", "hearthbreaker", ("me",), **settings)
     try:
         (task,) = store.tasks(0)

@@ -75,7 +75,7 @@ def cli() -> None:
               help="TOML file of settings (same keys as --set).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
               help="Override a setting, repeatable: n_gen, n_task, n_cell, budget, n_init, "
-                   "bootstrap, fitness, archive, seed, init_tasks, ..., domain.X, "
+                   "bootstrap, fitness, archive, seed, init_tasks, sides, ..., domain.X, "
                    "descriptor.X.")
 @click.option("--seed", type=int, help="The run's seed.")
 @click.option("--out", type=click.Path(file_okay=False),
@@ -232,8 +232,9 @@ def _versions(config: RunConfig) -> dict[str, str]:
 
 def _rich_reporter(config: RunConfig):
     from .progress import RichReporter
+    from .schedule import last_generation
 
-    return RichReporter(config.n_gen)
+    return RichReporter(last_generation(config))
 
 
 @cli.command()

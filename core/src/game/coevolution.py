@@ -1,9 +1,18 @@
 """The GAME generation loop (Algorithm 1 of the paper), task selection, and tournaments.
 
+The generations come from :func:`game.schedule.schedule` (the core key ``sides``): GAME
+alternates (``sides = alternate``, below); the one-sided baselines MTMB-ME and ME
+(``sides = each-once``) evolve Red once against generation 0's opponents (1.), then make Red
+opponents the same way (generation 2) and evolve Blue once against them (generation 3), each
+side with ``n_gen * budget // 2`` evaluations and no bootstrap (steps 2 to 4 apply to both).
+
 1. Generation 0: ``n_task`` random Blue solutions are the first tasks (step a), or the list of
-   genomes the search space names for the ``init_tasks`` setting (a fixed opponent).
+   genomes the search space names for the ``init_tasks`` setting (a fixed opponent). A
+   generation that makes opponents has phase ``done`` at once: no search, no elites, no
+   tournament.
 2. Generations 1..n_gen alternate sides, Red first (step b). Each runs MTMB-ME
-   (:mod:`game.search`) against the previous generation's tasks (steps c to g).
+   (:mod:`game.search`) against the previous generation's tasks (steps c to g), bootstrapped
+   from the previous generation's tournament when that generation evolved too.
 3. Task selection (step h): the elites of all archives are aggregated, their behaviours
    clustered by K-means (scikit-learn, seeded from the run seed; unit-normalised first for
    the cosine metric) into ``n_task`` clusters, and the fittest elite of each cluster becomes a
@@ -36,6 +45,7 @@ from .errors import RunError  # noqa: F401 (re-exported)
 from .executors import EvaluationJob
 from .model import BLUE, RED, Matchup, Outcome, Side, canonical_json, digest, other, to_jsonable
 from .plugins import registry
+from .schedule import schedule
 from .search import INIT, KMEANS, GenerationSearch
 from .store import RunStore, blob
 
@@ -294,26 +304,14 @@ class Game:
             ctx.next_id = store.meta("next_id")
         except KeyError:
             ctx.next_id = 0
-        if 0 not in rows:
-            rng = np.random.default_rng(ctx.seed_sequence(0, INIT))
-            space = ctx.comps.search_space
-            if cfg.init_tasks == "random":
-                genomes = [space.sample(rng, BLUE) for _ in range(cfg.n_task)]
-            else:  # checked by config.build
-                genomes = list(space.named_genomes(BLUE)[cfg.init_tasks])
-            ids = list(range(len(genomes)))
-            ctx.genomes.update(zip(ids, genomes, strict=True))
-            ctx.next_id = len(genomes)
-            store.initial_tasks(
-                BLUE, [ctx.solution_row(i, BLUE, 0, g, ()) for i, g in zip(ids, genomes,
-                                                                            strict=True)],
-                ids, ctx.next_id,
-            )
-        for generation in range(1, cfg.n_gen + 1):
+        for step in schedule(cfg):
+            generation, side = step.generation, step.side
             row = rows.get(generation)
             if row is not None and row["phase"] == "done":
                 continue
-            side = side_of(generation)
+            if not step.evolve:
+                self._opponents(ctx, generation, side)
+                continue
             previous = store.tasks(generation - 1)
             if not previous:
                 raise RunError(
@@ -330,7 +328,8 @@ class Game:
                     for sid, genome in store.decode_genomes(space,
                                                             generation=generation).items():
                         ctx.genomes.setdefault(sid, genome)
-                search = GenerationSearch(ctx, generation, side, previous)
+                search = GenerationSearch(ctx, generation, side, previous,
+                                          budget=step.budget, bootstrap=step.bootstrap)
                 elites = search.run()
                 seed = int(ctx.seed_sequence(generation, KMEANS).generate_state(1)[0])
                 tasks, messages = select_tasks(elites, cfg.n_task, ctx.comps.descriptor.metric,
@@ -341,6 +340,26 @@ class Game:
             keep = set(store.tasks(generation)) | set(previous)
             ctx.genomes = {k: v for k, v in ctx.genomes.items() if k in keep}
         store.set_meta("status", "done")
+
+    def _opponents(self, ctx: Context, generation: int, side: Side) -> None:
+        """A generation that makes opponents of ``side`` like generation 0's (step a): ``n_task``
+        random genomes, or the ``init_tasks`` list the search space names; stored as its
+        tasks (no parents), with no search and no tournament."""
+        cfg = self.config
+        rng = np.random.default_rng(ctx.seed_sequence(generation, INIT))
+        space = ctx.comps.search_space
+        if cfg.init_tasks == "random":
+            genomes = [space.sample(rng, side) for _ in range(cfg.n_task)]
+        else:  # checked by config.build
+            genomes = list(space.named_genomes(side)[cfg.init_tasks])
+        ids = list(range(ctx.next_id, ctx.next_id + len(genomes)))
+        ctx.genomes.update(zip(ids, genomes, strict=True))
+        ctx.next_id += len(genomes)
+        self.store.initial_tasks(
+            side, [ctx.solution_row(i, side, generation, g, ()) for i, g in zip(ids, genomes,
+                                                                                 strict=True)],
+            ids, ctx.next_id, generation=generation,
+        )
 
     def _tournament(self, ctx: Context, generation: int, side: Side, new: list[int],
                     previous: list[int]) -> None:

@@ -23,7 +23,7 @@ import attrs
 
 from .components import check_compatible, frame_timesteps
 from .errors import ConfigError  # noqa: F401 (re-exported)
-from .model import BLUE
+from .model import BLUE, RED
 from .options import Option
 from .plugins import PluginError, registry
 
@@ -44,8 +44,15 @@ CORE_DEFAULTS: dict[str, Any] = {
     # generation 0's Blue tasks: "random" (n_task sampled genomes) or the name of a list of
     # genomes the search space provides (SearchSpace.named_genomes), e.g. a starting deck
     "init_tasks": "random",
+    # which sides evolve, and against what (see game.coevolution.schedule): "alternate" (GAME:
+    # n_gen generations, each against the previous one's tasks); "each-once" (MTMB-ME and ME
+    # baselines: Red, then Blue, each evolved once against opponents made like generation 0's,
+    # with n_gen x budget // 2 evaluations each: the total of the GAME run it is compared
+    # with); "red" or "blue" (that side's half of "each-once" alone)
+    "sides": "alternate",
 }
 FITNESS_MODES = ("so", "mo", "diversity")
+SIDES_MODES = ("alternate", "each-once", "red", "blue")
 COMPONENT_KEYS = ("search_space", "variation", "evaluator", "renderer", "descriptor")
 #: the registry kind of each ``components.*`` key
 KIND = {key: ("search_spaces" if key == "search_space" else key + "s") for key in COMPONENT_KEYS}
@@ -59,8 +66,11 @@ PRESETS: dict[str, dict[str, Any]] = {
     "diversity-only": {"fitness": "diversity"},
     "quality-only": {"archive": "single"},
     "game-cvt": {"archive": "cvt"},
-    "mtmb-me": {"n_gen": 1},  # one generation against random opponents
-    "me": {"n_gen": 1, "n_task": 1},  # one generation, one task
+    # one generation per side, each against n_task random opponents of the other side, with
+    # the GAME run's total evaluations (n_gen x budget // 2 per side)
+    "mtmb-me": {"sides": "each-once"},
+    # the same with one task: MAP-Elites of each side against one fixed opponent
+    "me": {"sides": "each-once", "n_task": 1},
     # n_init above any archive's capacity: the archive never holds n_init elites
     "random": {"n_init": 2**31 - 1},
 }
@@ -81,6 +91,7 @@ CORE_OPTIONS: dict[str, Option] = {
     "checkpoint_every": Option(1000, min=1, max=10**12),
     "store_all": Option(False),
     "init_tasks": Option("random"),
+    "sides": Option("alternate", choices=SIDES_MODES),
 }
 
 
@@ -381,17 +392,22 @@ def build(config: RunConfig) -> Components:
             f"but its dimension {descriptor.dim} is not even"
         )
     init = config.core["init_tasks"]
-    if init != "random":
-        named = made["search_space"].named_genomes(BLUE)
+    # the sides whose opponents init_tasks makes: Blue's for generation 0, and Red's for the
+    # one-sided baselines (sides = each-once or blue)
+    init_sides = {"alternate": (BLUE,), "each-once": (BLUE, RED), "red": (BLUE,),
+                  "blue": (RED,)}[config.core["sides"]]
+    for side in init_sides if init != "random" else ():
+        named = made["search_space"].named_genomes(side)
         if init not in named:
             choices = ", ".join(["random", *sorted(named)])
             raise ConfigError(f"unknown init_tasks {init!r}; choose from: {choices}")
         if not named[init]:
-            raise ConfigError(f"init_tasks {init!r} names an empty list of genomes")
+            raise ConfigError(f"init_tasks {init!r} names an empty list of genomes ({side})")
         for genome in named[init]:
-            reason = made["search_space"].validate(genome, BLUE)
+            reason = made["search_space"].validate(genome, side)
             if reason is not None:
-                raise ConfigError(f"init_tasks {init!r} holds an invalid genome: {reason}")
+                raise ConfigError(f"init_tasks {init!r} holds an invalid genome ({side}): "
+                                  f"{reason}")
     n_frames = int(descriptor.n_frames or 0)
     n_steps = int(getattr(made["evaluator"], "n_steps", 1) or 0)
     if n_frames > n_steps:

@@ -6,7 +6,8 @@ archive in one multi-task archive. The generation:
 1. makes the archives; bootstraps them with the previous tournament's duels (step d): the
    previous tasks of this side are inserted, with that duel's fitness and behaviour, into the
    archive of the opponent they met (unless ``bootstrap = false``); no budget is spent;
-2. spends ``budget`` new evaluations (steps e to g): for each candidate a task is drawn
+2. spends ``budget`` new evaluations (steps e to g; the one-sided baselines give each side
+   the GAME run's total instead, see :mod:`game.schedule`): for each candidate a task is drawn
    uniformly; while the whole multi-task archive holds fewer than ``n_init`` elites the
    candidate is a random solution, else the variation of ``n_parents`` (two) elites drawn
    uniformly from all elites of all archives; it is evaluated against its task and inserted
@@ -53,12 +54,20 @@ INIT, SEARCH, ARCHIVE, KMEANS = 0, 1, 2, 3
 class GenerationSearch:
     """Runs (or resumes) the search phase of one generation and returns its elites."""
 
-    def __init__(self, ctx: Context, generation: int, side: Side, task_ids: list[int]):
+    def __init__(self, ctx: Context, generation: int, side: Side, task_ids: list[int], *,
+                 budget: int | None = None, bootstrap: bool | None = None):
+        """``budget``: new evaluations (default: the ``budget`` setting); ``bootstrap``:
+        whether to bootstrap from the previous generation's tournament (default: the
+        ``bootstrap`` setting, from generation 2 on); :func:`game.schedule.schedule` gives
+        both."""
         self.ctx = ctx
         self.generation = generation
         self.side = side
         self.task_ids = task_ids
         cfg = ctx.config
+        self.budget = cfg.budget if budget is None else int(budget)
+        self.do_bootstrap = (cfg.bootstrap and generation >= 2) if bootstrap is None \
+            else bool(bootstrap)
         comps = ctx.comps
         self.dim = archive_dim(comps.descriptor)
         self.archive = comps.archive_factory(
@@ -159,7 +168,7 @@ class GenerationSearch:
     def _bootstrap(self) -> None:
         """Step d: insert the previous tasks of this side with the previous tournament's duels."""
         ctx = self.ctx
-        if not ctx.config.bootstrap or self.generation < 2:
+        if not self.do_bootstrap:
             return
         where = {sid: i for i, sid in enumerate(self.task_ids)}
         mine = "red_id" if self.side == "red" else "blue_id"
@@ -195,12 +204,13 @@ class GenerationSearch:
         timings = self.counters["timings"]
         tasks = [ctx.genomes[t] for t in self.task_ids]
         n_task = len(tasks)
-        ctx.reporter.start_search(self.generation, self.side, cfg.budget,
+        budget = self.budget
+        ctx.reporter.start_search(self.generation, self.side, budget,
                                   n_task * cfg.n_cell, self.counters["evaluations"])
         start = time.perf_counter()
-        while self.counters["evaluations"] < cfg.budget:
+        while self.counters["evaluations"] < budget:
             t0 = time.perf_counter()
-            b = min(cfg.batch_size, cfg.budget - self.counters["evaluations"])
+            b = min(cfg.batch_size, budget - self.counters["evaluations"])
             task_idx = self.rng.integers(n_task, size=b)
             if self.archive.num_elites < cfg.n_init:
                 genomes = [space.sample(self.rng, self.side) for _ in range(b)]
@@ -254,7 +264,7 @@ class GenerationSearch:
             ctx.reporter.update_search(self.counters["evaluations"], self.archive.num_elites,
                                        self.counters["invalid"])
             if (self.counters["evaluations"] - self.last_checkpoint >= cfg.checkpoint_every
-                    and self.counters["evaluations"] < cfg.budget):
+                    and self.counters["evaluations"] < budget):
                 self._checkpoint()
         timings["search"] += time.perf_counter() - start
         if hasattr(self.archive, "flush"):

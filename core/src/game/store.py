@@ -1046,14 +1046,17 @@ class RunStore:
             self._set_meta("next_id", next_id)
 
     def initial_tasks(self, side: str, solutions: Sequence[Sequence[Any]], tasks: Sequence[int],
-                      next_id: int) -> None:
-        """Write generation 0 (the random initial tasks), atomically."""
+                      next_id: int, *, generation: int = 0) -> None:
+        """Write a generation of opponents (generation 0's random initial tasks, or those of a
+        one-sided baseline's other side, see :mod:`game.schedule`): phase ``done`` with no
+        search, atomically."""
         with self.conn:
             self._insert_solutions(solutions)
             self.conn.execute(
-                "INSERT INTO generations (generation, side, phase) VALUES (0, ?, 'done')", (side,)
+                "INSERT INTO generations (generation, side, phase) VALUES (?, ?, 'done')",
+                (generation, side),
             )
-            self._write_tasks(0, tasks)
+            self._write_tasks(generation, tasks)
             self._set_meta("next_id", next_id)
 
     def _write_tasks(self, generation: int, tasks: Sequence[int]) -> None:

@@ -113,9 +113,11 @@ def analyze(directory, generations, robustness_seed, bins, bin_size, raw_units, 
                    err=True)
 
     def go():
-        n_gen = run_config(store).n_gen
+        from ..schedule import last_generation
+
+        last = last_generation(run_config(store))
         # only generations the run has: those of its config that its store holds
-        have = min(n_gen, max((r["generation"] for r in store.generation_rows()), default=0))
+        have = min(last, max((r["generation"] for r in store.generation_rows()), default=0))
         gens = parse_generations(generations, have) if generations else None
         with _reporter(quiet) as reporter:
             return run_analysis(store, gens, executor=executor, workers=workers, bins=bins,

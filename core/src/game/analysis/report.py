@@ -876,7 +876,7 @@ def _run_section(store: RunStore) -> str:
     summary = summarise(store)
     config = summary["config"]
     shown = ["plugin", "n_gen", "n_task", "n_cell", "budget", "n_init", "fitness", "archive",
-             "bootstrap", "seed", "eval_seed"]
+             "bootstrap", "sides", "seed", "eval_seed"]
     items = [(k, config.get(k)) for k in shown if k in config]
     items += [(f"components.{k}", v) for k, v in (config.get("components") or {}).items()]
     items += [(f"domain.{k}", v) for k, v in (config.get("domain") or {}).items()]

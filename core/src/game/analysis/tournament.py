@@ -21,6 +21,7 @@ from ..coevolution import Context, Reporter, _features_json, make_executor
 from ..config import RunConfig, build, resolve
 from ..errors import AnalysisError  # noqa: F401 (re-exported)
 from ..model import RED
+from ..schedule import default_generations as schedule_defaults
 from ..store import RunStore, blob, unblob
 
 SCHEMA = """
@@ -92,8 +93,10 @@ def parse_generations(text: str | None, n_gen: int) -> list[int]:
 
 
 def default_generations(n_gen: int) -> list[int]:
-    """Every evolved generation; with a single one (ME, MTMB-ME) also generation 0, the
-    random Blue tasks it was evolved against, so that the tournament has both sides."""
+    """Every evolved generation of a GAME run (``sides = alternate``) of ``n_gen``
+    generations; with a single one also generation 0, the random Blue tasks it was evolved
+    against, so that the tournament has both sides. Any schedule:
+    :func:`game.schedule.default_generations` (what :func:`play` uses)."""
     return list(range(1, n_gen + 1)) if n_gen >= 2 else [0, 1]
 
 
@@ -121,7 +124,9 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
 
     Args:
         store: the run.
-        generations: generations of both sides (default: every evolved generation, 1..n_gen).
+        generations: generations of both sides (default: every evolved generation, 1..n_gen
+            for GAME; the two one-sided generations of MTMB-ME and ME, never their random or
+            fixed opponents: :func:`game.schedule.default_generations`).
         tag: the tournament's name in the store.
         seed: the duel seed (default: the run's own).
         executor, workers: how duels are evaluated.
@@ -129,8 +134,7 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
         batch: duels per stored batch.
     """
     config = run_config(store)
-    generations = list(generations) if generations is not None else default_generations(
-        config.n_gen)
+    generations = list(generations) if generations is not None else schedule_defaults(config)
     red, blue = sides(store, generations)
     red_ids = list(dict.fromkeys(i for g in sorted(red) for i in red[g]))
     blue_ids = list(dict.fromkeys(i for g in sorted(blue) for i in blue[g]))

@@ -34,8 +34,10 @@ CONFIG = {"n_gen": 2, "n_task": 5, "n_cell": 5, "budget": 200, "n_init": 20}
 PRESETS = {
     # the paper's Hearthbreaker settings (Section "Case Study: Hearthbreaker")
     "paper": {"n_gen": 8, "n_task": 50, "n_cell": 20, "budget": 10000, "n_init": 100},
-    # the one-sided ME baseline: one generation, one task, the opponent's starting deck
-    "me": {"n_gen": 1, "n_task": 1, "n_cell": 1000, "budget": 40000, "n_init": 100,
+    # the one-sided ME baseline (refines the core's me: each side once, one task): each side
+    # against the other class's starting deck, 1000 cells, n_gen x budget // 2 = 40,000
+    # evaluations per side, the paper's GAME run's total (its n_gen and budget)
+    "me": {"n_gen": 8, "n_task": 1, "n_cell": 1000, "budget": 10000, "n_init": 100,
            "init_tasks": "starting"},
     # a full run that shows coevolution in a few minutes on 2 cores
     "quick": {"n_gen": 4, "n_task": 8, "n_cell": 8, "budget": 800, "n_init": 40},
