@@ -132,3 +132,42 @@ def test_repeated_kills_at_random_moments_still_give_the_uninterrupted_result(tm
     assert finished, "the run never completed"
     assert kills >= 2
     assert _content(killed) == _content(reference)
+
+
+@pytest.mark.slow
+def test_a_sigkilled_each_once_baseline_resumes_to_the_uninterrupted_result(tmp_path):
+    # MTMB-ME (sides = each-once): killed inside Blue's search (generation 3, after the Red
+    # opponents of generation 2 were made), resumed, killed again, resumed to the end
+    args = [*ARGS, "--preset", "mtmb-me"]
+    reference = tmp_path / "reference"
+    subprocess.run([*GAME, "run", *args, "--out", str(reference)], env=_env(), check=True,
+                   capture_output=True)
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen([*GAME, "run", *args, "--out", str(killed)], env=_env(),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    try:
+        while not (lambda p: p[0] >= 4 and p[1] >= 300)(_progress(killed)):
+            assert proc.poll() is None, f"run ended before it was killed: {proc.stderr.read()}"
+            assert time.monotonic() < deadline, "run made no progress"
+            time.sleep(0.02)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    resume = [*GAME, "run", "--resume", str(killed), "--executor", "serial", "--quiet"]
+    proc = subprocess.Popen(resume, env=_env(), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    time.sleep(0.8)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    result = subprocess.run(resume, env=_env(), capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert _content(killed) == _content(reference)
+    conn = sqlite3.connect(killed / "run.sqlite")
+    try:
+        rows = conn.execute("SELECT side, evaluations FROM generations ORDER BY generation"
+                            ).fetchall()
+    finally:
+        conn.close()
+    # n_gen x budget = 3 x 1500: 2250 evaluations per side
+    assert rows == [("blue", 0), ("red", 2250), ("red", 0), ("blue", 2250)]
