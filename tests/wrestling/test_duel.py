@@ -21,19 +21,24 @@ def duel():
     return Duel()
 
 
-def test_a_walker_reaches_the_centre_before_a_twitcher(duel, walker, twitcher):
+# with EvoGym's actuator response the walker covers ~7 of the 14.5 voxels to the centre
+# (1.09 voxels/s); with none (domain.response=1, the first behaviour) it gallops there
+@pytest.mark.parametrize("response, within, speed", [(None, 6.0, 0.8), (1.0, 1.0, 2.0)])
+def test_a_walker_heads_for_the_centre_and_beats_a_twitcher(walker, twitcher, response, within,
+                                                            speed):
+    duel = Duel() if response is None else Duel(response=response)
     for red, blue, side in ((walker, twitcher, "red"), (twitcher, walker, "blue")):
         (o,) = duel.evaluate([Matchup(red, blue, 0)])
         assert o.valid
         w = getattr(o.trajectory, side).astype(float)
         t = o.trajectory.blue if side == "red" else o.trajectory.red
         w_x, t_x = np.abs(w[..., 0].mean(axis=1)), np.abs(t[..., 0].mean(axis=1))
-        arrival = int(np.argmax(w_x < 1.0))  # first timestep within a voxel of the centre
-        assert 0 < arrival < 150
+        arrival = int(np.argmax(w_x < within))  # first timestep this close to the centre
+        assert 0 < arrival < 190
         assert t_x[: arrival + 1].min() > 8.0  # the twitcher is still near its wall
         assert o.fitness(side) >= 0.9
         v = o.features["velocity"]
-        assert (v[0] if side == "red" else v[1]) > 1.0  # voxels per second toward the centre
+        assert (v[0] if side == "red" else v[1]) > speed  # voxels per second toward the centre
 
 
 def test_mirrored_duels_mirror_exactly(duel):
@@ -155,7 +160,8 @@ def test_a_stretched_spring_is_a_blow_up(walker):
 
 
 def test_blow_ups_and_bad_robots_are_invalid_outcomes_never_exceptions():
-    unstable = Duel(substeps=1, steps=120)  # too few substeps for rigid voxels
+    # too few substeps for rigid voxels, and the full actuator swing to shake them apart
+    unstable = Duel(substeps=1, steps=120, response=1.0)
     rigid = np.full((5, 5), 1, np.int8)
     rigid[2, 2] = 3
     actuators = np.full((5, 5), 3, np.int8)  # every voxel a horizontal actuator
@@ -170,16 +176,23 @@ def test_blow_ups_and_bad_robots_are_invalid_outcomes_never_exceptions():
     assert all(o.fitness_red == o.fitness_blue == 0.0 for o in outcomes)
 
 
-def test_most_random_robots_move():
-    duel = Duel()
+# EvoGym's actuator response (a third of the target swing) leaves about 30 % of random robots
+# moving > 1 voxel (300 robots: benchmarks/wrestling_heights.py; these 40: 27.5 %) and half
+# > 0.5 voxel; without it (domain.response=1) 66 % moved > 1 voxel (these 40: 60 %)
+@pytest.mark.parametrize("response, share", [(None, 0.4), (1.0, 0.5)])
+def test_many_random_robots_move(response, share):
+    duel = Duel() if response is None else Duel(response=response)
     outcomes = duel.evaluate([Matchup(a, b, 0) for a, b in random_pairs(20, seed=6)])
     moved = np.abs(np.concatenate([o.features["velocity"] for o in outcomes if o.valid]))
-    assert np.mean(moved * duel.n_steps * TIMESTEP > 1.0) > 0.5
+    threshold = 0.5 if response is None else 1.0
+    assert np.mean(moved * duel.n_steps * TIMESTEP > threshold) > share
 
 
 def test_bad_options_are_refused():
     with pytest.raises(ValueError, match="domain.amplitude"):
         Duel(amplitude=1.5)
+    with pytest.raises(ValueError, match="domain.response"):
+        Duel(response=0.0)
     with pytest.raises(ValueError, match="domain.substeps"):
         Duel(substeps=0)
     with pytest.raises(ValueError, match="domain.arena"):

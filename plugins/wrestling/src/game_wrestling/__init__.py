@@ -63,6 +63,9 @@ def register_evaluators(register):
                       "iterations": Option(physics.ITERATIONS, min=1, max=1000),
                       "period": Option(physics.PERIOD, min=2, max=10_000),
                       "amplitude": Option(physics.AMPLITUDE, min=0.0, max=0.9),
+                      "response": Option(physics.RESPONSE, min=0.001, max=1.0,
+                                         help="share of the way to its target an actuator "
+                                              "moves per timestep (EvoGym's 0.165; 1: none)"),
                       "arena": ARENA,
                       "probes": Option(5, min=1, max=1000)},
              help="mass-spring soft robots wrestling for the centre of the arena (pymunk)")

@@ -48,6 +48,7 @@ from .physics import (
     ARENA,
     ITERATIONS,
     PERIOD,
+    RESPONSE,
     STEPS,
     SUBSTEPS,
     TIE_TOLERANCE,
@@ -101,7 +102,8 @@ class Duel(Evaluator):
 
     def __init__(self, grid: int = 5, steps: int = STEPS, substeps: int = SUBSTEPS,
                  iterations: int = ITERATIONS, period: int = PERIOD,
-                 amplitude: float = AMPLITUDE, arena: float = ARENA, probes: int = 5):
+                 amplitude: float = AMPLITUDE, arena: float = ARENA, probes: int = 5,
+                 response: float = RESPONSE):
         for name, value, least in (("grid", grid, 1), ("steps", steps, 1),
                                    ("substeps", substeps, 1), ("iterations", iterations, 1),
                                    ("period", period, 2), ("probes", probes, 1)):
@@ -109,13 +111,15 @@ class Duel(Evaluator):
                 raise ValueError(f"domain.{name} must be at least {least}, got {value}")
         if not 0 <= amplitude < 1:
             raise ValueError(f"domain.amplitude must be in [0, 1), got {amplitude}")
+        if not 0 < response <= 1:
+            raise ValueError(f"domain.response must be in (0, 1], got {response}")
         if arena < 4 * grid:
             raise ValueError(f"domain.arena must be at least 4 * grid = {4 * grid} voxels")
         self.grid = grid
         self.n_steps = steps
         self.params = Params(steps=steps, substeps=substeps, period=period,
                              amplitude=float(amplitude), arena=float(arena),
-                             iterations=iterations)
+                             iterations=iterations, response=float(response))
         self.probe_steps = tuple(frame_timesteps(steps, probes))
         n = grid * grid
         self.features = {"velocity": 2, "height": 2, "bounce": 2,

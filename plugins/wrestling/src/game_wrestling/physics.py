@@ -9,9 +9,15 @@ one with the summed stiffness and the stiffness-weighted rest length, the same f
 fewer constraints. Point masses are pymunk circles (infinite moment: they slide, never roll)
 that collide with the ground, the walls and the other robot, never with their own robot (one
 collision group per robot). Actuated voxels change the rest length of their horizontal
-(types 3, 5) or vertical (4, 6) edges to ``1 + a sin(2 pi t / period)`` (``1 - ...`` for the
-anti-phase types 5 and 6) at every timestep, and their diagonals to ``sqrt(edge^2 + 1)`` so
-that an actuator changes its surface without fighting its own diagonals.
+(types 3, 5) or vertical (4, 6) edges to ``1 + g a sin(2 pi t / period)`` (``1 - ...`` for
+the anti-phase types 5 and 6) at every timestep, and their diagonals to ``sqrt(edge^2 + 1)``
+so that an actuator changes its surface without fighting its own diagonals. ``a`` is the
+paper's target amplitude (0.4) and ``g`` (:func:`response_gain`) the share of it an EvoGym
+actuator reaches: EvoGym moves an actuated edge only part of the way to its target at each
+physics update (see ``RESPONSE`` below), which at a period of 12 steps gives 0.33 of the
+target's swing. Without it (``domain.response=1``, this plugin's first behaviour) the
+stiff springs follow the full swing, three times EvoGym's stroke and stroke rate, and a
+column of four vertical actuators hopped 17 voxels high on average.
 
 Physical constants (voxel = 1 length unit, time in seconds)
 -----------------------------------------------------------
@@ -19,8 +25,9 @@ Physical constants (voxel = 1 length unit, time in seconds)
 constant               value       why
 =====================  ==========  ===========================================================
 ``TIMESTEP``           1/30 s      one duel step: the period of 12 steps is 0.4 s (2.5 Hz) and
-                                   a duel 6.7 s; a good walker crosses the 12 voxels to the
-                                   centre in about 100 steps
+                                   a duel 6.7 s; with the full swing (``RESPONSE`` 1) a good
+                                   walker crossed the 12 voxels to the centre in about 100
+                                   steps, with EvoGym's response it covers about 7 in 200
 ``SUBSTEPS``           4           pymunk steps per timestep (h = 1/120 s). The stiffest mode
                                    of a rigid body (omega_max ~ 195 rad/s, from the linearised
                                    stiffness matrix) needs omega h < 2 to be integrated, which
@@ -49,8 +56,16 @@ constant               value       why
                                    robots grip each other with 1.0 ...
 ``GROUND_FRICTION``    0.5         ... and the ground (and walls) with 0.5: at 1.0 only about
                                    half the random robots move more than a voxel
-``AMPLITUDE``          0.4         actuators swing between 0.6 and 1.4 of rest length
-                                   (EvoGym's range is 0.6-1.6); at 0.3 fewer robots move
+``AMPLITUDE``          0.4         the target swing, 0.6-1.4 of rest length (the paper's
+                                   ``1 + 0.4 sin``)
+``RESPONSE``           0.165       the share of the way to its target an actuated edge moves
+                                   per timestep, EvoGym's: each of its 30 physics updates per
+                                   step sets the rest length to the current length plus 0.006
+                                   of the gap to the target, 1 - 0.994^30 = 0.165 per step.
+                                   The edge follows a first-order lag: at period 12 it reaches
+                                   ``g`` = 0.33 of the target swing (0.87-1.13 of rest), 1.9
+                                   steps late; the lag, common to all actuators, is dropped
+                                   (the swing starts at phase 0, as before). 1 = no lag
 ``PERIOD``             12          timesteps per actuation cycle (the paper's choice)
 ``RADIUS``             0.3         collision radius of a point mass; > 1/4, so an opponent's
                                    corner cannot slip between the two corners of an edge
@@ -61,7 +76,17 @@ constant               value       why
 =====================  ==========  ===========================================================
 
 The benchmark (``benchmarks/wrestling.py``) measures how many random robots move and how fast
-duels run; the plugin's README quotes the figures.
+duels run, ``benchmarks/wrestling_heights.py`` how high robots go; the plugin's README quotes
+the figures.
+
+Time scale against EvoGym (its source: 30 RK4 updates of 1e-4 s a step, gravity 110 with
+cells of 0.1, so 1100 voxels/s^2): a step is 3 ms there and 1/30 s here, but what sets a
+hop is gravity against the actuation period, ``g T^2``: 1100 x 0.036^2 = 1.43 voxels there,
+9.81 x 0.4^2 = 1.57 here, alike. The difference was the stroke: EvoGym's actuators lag their
+target (``RESPONSE``) and reach a third of it, ours reached all of it. Energy: a passive robot
+dropped onto the ground never gains mechanical energy (kinetic with the time-centred
+velocity, + gravitational + spring; ``tests/wrestling/test_physics.py``): the integrator is
+not where hops come from.
 
 Symmetry
 --------
@@ -109,6 +134,7 @@ GRAVITY = 9.81
 FRICTION = 1.0  # point masses (robot-robot contacts: 1.0 x 1.0)
 GROUND_FRICTION = 0.5  # the ground and walls (robot-ground contacts: 1.0 x 0.5)
 AMPLITUDE = 0.4
+RESPONSE = 1.0 - (1.0 - 0.006) ** 30  # EvoGym: 30 updates a step, 0.006 of the gap each
 PERIOD = 12
 RADIUS = 0.3
 ARENA = 30.0
@@ -160,6 +186,19 @@ class Params:
     amplitude: float = AMPLITUDE
     arena: float = ARENA
     iterations: int = ITERATIONS
+    response: float = RESPONSE
+
+
+def response_gain(response: float, period: int) -> float:
+    """The share of a sine target's swing that an edge following it with ``response`` reaches.
+
+    The edge moves ``response`` of the way to its target each timestep, ``e[t + 1] = e[t] +
+    r (target[t] - e[t])``: a first-order low-pass filter whose steady-state gain at the
+    actuation frequency ``w = 2 pi / period`` is ``|r / (1 - (1 - r) exp(-i w))|`` (1 when
+    ``r = 1``; 0.33 for EvoGym's 0.165 at period 12).
+    """
+    w = 2.0 * math.pi / period
+    return abs(response / (1.0 - (1.0 - response) * complex(math.cos(w), -math.sin(w))))
 
 
 @attrs.frozen(eq=False)
@@ -212,8 +251,8 @@ def plan_body(grid: np.ndarray, params: Params = Params()) -> BodyPlan:
     The robot's leftmost corner is :data:`WALL_GAP` from the left wall (``x = -arena / 2``)
     and its lowest corner at ``y = 0`` (the point masses' centres; the ground's surface is
     :data:`RADIUS` below). An actuated edge's rest length at phase ``t`` is
-    ``1 + a sin(2 pi t / period)`` (``1 - ...`` for anti-phase voxels), its voxel's diagonals
-    ``sqrt(edge^2 + 1)``.
+    ``1 + g a sin(2 pi t / period)`` (``1 - ...`` for anti-phase voxels, ``g`` the
+    :func:`response_gain`), its voxel's diagonals ``sqrt(edge^2 + 1)``.
     """
     grid = np.asarray(grid, dtype=np.int8)
     n = grid.shape[0] + 1
@@ -230,7 +269,8 @@ def plan_body(grid: np.ndarray, params: Params = Params()) -> BodyPlan:
     # rest length of each voxel's six springs at each phase: (V, 6, period)
     phase = np.sin(2 * np.pi * np.arange(params.period) / params.period)
     sign = np.where(_IS_ANTI[types], -1.0, 1.0)
-    edge = 1.0 + sign[:, None] * params.amplitude * phase[None]  # actuated edge (V, period)
+    swing = params.amplitude * response_gain(params.response, params.period)
+    edge = 1.0 + sign[:, None] * swing * phase[None]  # actuated edge (V, period)
     actuated = _IS_ACTUATED[types]
     horizontal = _IS_HORIZONTAL[types]
     rest = np.empty((len(cells), 6, params.period))
