@@ -20,7 +20,7 @@ from . import __version__
 from .config import KIND, RunConfig, build, load_file, parse_sets, resolve
 from .errors import GameError, PluginError, StoreError, one_line
 from .plugins import call_hook, plugin_manager, registry
-from .store import RunStore
+from .store import FILENAME, RunStore
 
 #: the errors a user can cause: each ends in one ``Error:`` line (see :mod:`game.errors`)
 USER_ERRORS = (GameError,)
@@ -160,19 +160,21 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
         _on_sigterm(signal.SIG_IGN)
         if engine is not None:
             engine.close()
-        where = resume or (out if store is not None else None)
+        # the store may exist although ``store`` is not assigned yet (a signal inside create)
+        created = store is not None or bool(out and (Path(out) / FILENAME).exists())
+        where = resume or (out if created else None)
         if store is not None:
             store.close()
         _on_sigterm(previous)
-        click.echo("\ninterrupted" + (f"; continue with: game run --resume {where}" if where
-                                      else " before the run started"), err=True)
+        hint = (f"; continue with: {_resume_command(where, executor, scheduler)}" if where
+                else " before the run started")
+        click.echo(f"\ninterrupted{hint}", err=True)
         raise SystemExit(143 if isinstance(exc, Terminated) else 130) from None
     directory = Path(resume or out)
-    reporter = None if quiet else _rich_reporter(config)
-    game = Game(config, store, executor=engine, reporter=reporter, comps=comps)
-    again = " ".join(["game run --resume", str(directory), "--executor", executor,
-                      *(["--scheduler", scheduler] if scheduler else [])])
+    again = _resume_command(directory, executor, scheduler)
     try:
+        reporter = None if quiet else _rich_reporter(config)
+        game = Game(config, store, executor=engine, reporter=reporter, comps=comps)
         if reporter is not None:
             with reporter:
                 game.run()
@@ -197,6 +199,12 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
         store.close()
         _on_sigterm(previous)
     click.echo(f"run complete: {directory}")
+
+
+def _resume_command(directory: Any, executor: str, scheduler: str | None) -> str:
+    """The command that continues the run in ``directory`` on the same executor."""
+    return " ".join(["game run --resume", str(directory), "--executor", executor,
+                     *(["--scheduler", scheduler] if scheduler else [])])
 
 
 class Terminated(KeyboardInterrupt):
