@@ -97,6 +97,14 @@ def register_descriptors(register):
 
 
 @hookimpl
+def register_commands(cli):
+    """``game parabellum atomics``."""
+    from .cli import parabellum
+
+    cli.add_command(parabellum)
+
+
+@hookimpl
 def register_domains(register):
     """The Parabellum domain."""
     register(

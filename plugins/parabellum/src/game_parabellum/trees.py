@@ -16,7 +16,7 @@ free when parsing; printing uses one space after each comma. A bad text raises
 
 Atomics and their qualifiers (``<crit>``: closest farthest weakest strongest random; ``<type>``:
 one of the five unit types or ``any``; ``<who>``: ally enemy; ``<name>``: a named target
-position of the side, ``t0`` ``t1`` ``t2``):
+position of the side, ``t0`` .. ``t4``, the reference's slots A .. E):
 
 ==================================================  ==============================================
 ``A(stand)``                                        do nothing (also what a unit does when no
@@ -58,7 +58,7 @@ UNIT_TYPES = ("spearman", "archer", "cavalry", "healer", "grenadier")
 TYPES_ANY = (*UNIT_TYPES, "any")
 CRITERIA = ("closest", "farthest", "weakest", "strongest", "random")
 WHO = ("ally", "enemy")
-TARGETS = ("t0", "t1", "t2")
+TARGETS = ("t0", "t1", "t2", "t3", "t4")  # the reference's slots A..E
 MARGINS = ("0", "25", "50", "100")
 THRESHOLDS = ("25", "50", "75")
 DIRECTIONS = ("toward", "away")
