@@ -310,6 +310,46 @@ def test_behavioural_complexity_from_action_counts(tmp_path):
     assert result["complexity"] == {"red": {"1": 1.0}, "blue": {"2": 0.0}}
 
 
+def test_behavioural_complexity_reads_atomic_counts_first(tmp_path):
+    """A domain with per-atomic counts (parabellum's ``atomic_counts_*``) gets the entropy
+    over atomics, not over its coarser ``actions_*``."""
+    import game_blotto
+
+    class Acting(game_blotto.Duel):
+        def __init__(self, **kw):
+            super().__init__(**kw)
+            self.features = {**self.features, "actions_red": 2, "actions_blue": 2,
+                             "atomic_counts_red": 4, "atomic_counts_blue": 4}
+
+        def evaluate(self, matchups):
+            out = super().evaluate(matchups)
+            return [type(o)(o.fitness_red, o.fitness_blue,
+                            features={**o.features, "actions_red": [1, 1], "actions_blue": [3, 0],
+                                      "atomic_counts_red": [1, 1, 1, 1],
+                                      "atomic_counts_blue": [2, 0, 2, 0]},
+                            trajectory=o.trajectory) for o in out]
+
+    class P:
+        @hookimpl
+        def register_evaluators(register):
+            register("acting", Acting,
+                     options={"fields": 5, "steps": 10, "noise": 0.2, "work_ms": 0.0})
+
+    plugins.register_plugin(P, "acting-plugin")
+    try:
+        store = make_run(tmp_path, n_gen=2)
+        store.conn.execute("UPDATE meta SET value = ? WHERE key = 'config'", (json.dumps({
+            **store.meta("config"), "components": {**store.meta("config")["components"],
+                                                   "evaluator": "acting"}}),))
+        store.conn.commit()
+        store.conn.execute("DELETE FROM tournament")  # force the analysis to play the duels
+        store.conn.commit()
+        result = analyze(store)
+    finally:
+        plugins.unregister_plugin("acting-plugin")
+    assert result["complexity"] == {"red": {"1": 2.0}, "blue": {"2": 1.0}}
+
+
 def test_compare_two_seeds_of_two_presets(tmp_path):
     stores, names = [], []
     for preset in ("game-so", "game-mo"):

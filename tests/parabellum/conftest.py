@@ -53,7 +53,7 @@ def play(ev, red, blue, positions=None, seed=0):
     red = parse(red) if isinstance(red, str) else red
     blue = parse(blue) if isinstance(blue, str) else blue
     pos = None if positions is None else np.asarray(positions, np.float32)[None]
-    ps, hs, acts, _ = ev.play_raw([(red, blue)], [seed], pos)
+    ps, hs, acts, *_ = ev.play_raw([(red, blue)], [seed], pos)
     half = acts.shape[1] // 2
     return ps[0], hs[0], np.stack([acts[0, :half].sum(0), acts[0, half:].sum(0)])
 

@@ -104,8 +104,12 @@ def test_a_run_completes_is_shown_and_replayed(parabellum, tmp_path):
     features = json.loads(rows[0][3])
     # every feature is small enough to be stored here (the core keeps those of <= 256 values)
     assert set(features) == {"actions_red", "actions_blue", "remaining_health", "mean_health",
-                             "end_step", "unit_positions"}
+                             "end_step", "unit_positions", "atomic_counts_red",
+                             "atomic_ids_red", "atomic_counts_blue", "atomic_ids_blue"}
     assert len(features["actions_red"]) == 7
+    # the per-atomic activations: every unit at every step, per side
+    per_side = 5 * SMALL["units"] * SMALL["steps"]
+    assert sum(features["atomic_counts_red"]) == sum(features["atomic_counts_blue"]) == per_side
     assert all(json.loads(g[0]).startswith(("F(", "S(", "A(", "C(")) for g in genomes)
     red, blue, fitness = rows[0][:3]
     video = tmp_path / "duel.mp4"

@@ -14,7 +14,9 @@ per side on the side's own half of each duel's behaviour (its own PCA, or its ra
 ``both`` point.
 
 Behavioural complexity needs action counts: a domain reports them as the features
-``actions_red`` and ``actions_blue`` (counts per action type, over the duel).
+``atomic_counts_red`` and ``atomic_counts_blue`` (how often each atomic action ran, over the
+duel: the paper's entropy over atomics; read first when present) or ``actions_red`` and
+``actions_blue`` (counts per action type). The entropy (log2) is over one side's counts.
 """
 
 from __future__ import annotations
@@ -298,13 +300,16 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
 
 
 def _complexity(t: Tournament) -> dict[str, dict[str, float]] | None:
-    """Mean entropy of each side's action counts per generation (None without action counts)."""
+    """Mean entropy of each side's action counts per generation (None without action counts):
+    the ``atomic_counts_*`` features when the domain has them, else ``actions_*``."""
     first = next((f for f in t.features.flat if f), None)
-    if not first or "actions_red" not in first:
+    prefix = next((p for p in ("atomic_counts", "actions") if first and f"{p}_red" in first),
+                  None)
+    if prefix is None:
         return None
     out = {}
-    for side, gens, key in (("red", t.red_gens, "actions_red"), ("blue", t.blue_gens,
-                                                                   "actions_blue")):
+    for side, gens, key in (("red", t.red_gens, f"{prefix}_red"), ("blue", t.blue_gens,
+                                                                     f"{prefix}_blue")):
         ent = np.full(t.valid.shape, np.nan)
         for i, j in zip(*np.nonzero(t.valid), strict=True):
             ent[i, j] = measures.entropy(t.features[i, j].get(key, ()))

@@ -69,6 +69,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from . import atomics as A
 from . import trees as T
 
 MAP = 100.0
@@ -101,7 +102,7 @@ C_HEAL = C_ATTACK + 6
 C_GOTO = C_HEAL + 6  # + name * 4 + margin
 N_COLUMNS = C_GOTO + len(T.TARGETS) * len(T.MARGINS)
 PROGRAM_FIELDS = ("col", "is_action", "on_true", "on_false", "kind", "crit", "who", "type",
-                  "name", "margin")
+                  "name", "margin", "atomic")
 
 # target keys: a positive float32 criterion value, its lowest IDX_BITS mantissa bits replaced
 D2_CAP = 512.0  # > any squared distance in sight (225 m^2): "closest" values stay positive
@@ -154,8 +155,9 @@ def _leaf_code(leaf: T.Tree) -> dict[str, float]:
             col = C_TYPE + ty[q[0]]
         else:  # is_set_target
             col = C_SET + tg[q[0]]
-        return {"col": col, "is_action": 0}
-    code = {"is_action": 1, "crit": 0, "who": 0, "type": ANY, "name": 0, "margin": 0.0}
+        return {"col": col, "is_action": 0, "atomic": A.atomic_id(leaf)}
+    code = {"is_action": 1, "crit": 0, "who": 0, "type": ANY, "name": 0, "margin": 0.0,
+            "atomic": A.atomic_id(leaf)}
     if name == "stand":
         code.update(col=C_TRUE, kind=STAND)
     elif name == "attack":
@@ -237,8 +239,11 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
 
     The returned function takes ``positions (B, 10n, 2)`` float32, ``seeds (B,)`` uint32 and
     the programs of :func:`stack_programs`, and returns ``(positions (B, steps, 10n, 2),
-    health (B, steps, 10n), actions (B, 10n, 7))``: every unit's position and health after
-    each step and how many steps each unit performed each action while alive.
+    health (B, steps, 10n), actions (B, 10n, 7), atomics (B, 2, 501))``: every unit's
+    position and health after each step, how many steps each unit performed each action while
+    alive, and per side how many unit-steps executed each action atomic of
+    :mod:`.atomics` (its id; ``stand`` when no action was valid; dead units included, as the
+    reference records them).
     ``stop_after`` ("sensing", "tree", "targets") makes a variant that skips the later phases
     of each step, for the benchmark's breakdown. Cached: one function (and one compilation per batch
     size) per process.
@@ -285,7 +290,7 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
         n_iter = jnp.max(prog["n_leaves"])
 
         def step(carry, t):
-            pos, h, cd, tpos, tset, counts = carry
+            pos, h, cd, tpos, tset, counts, atoms = carry
             alive = h > 0
             # sensing: one pairwise distance matrix per step, reused below
             dx = pos[:, None, 0] - pos[None, :, 0]
@@ -330,7 +335,7 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
             if stop_after == "sensing":  # keep the table alive: XLA drops unused work
                 drift = pos + 1e-6 * table.sum(1, dtype=jnp.float32)[:, None]
                 worn = h - 1e-6 * (t % 2)  # a changing state: nothing is constant-folded
-                return (drift, worn, cd, tpos, tset, counts), (drift, worn)
+                return (drift, worn, cd, tpos, tset, counts, atoms), (drift, worn)
 
             # the tree walk: one pass over the leaves in preorder, following the jump tables
             def tick(k, c):
@@ -351,10 +356,16 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
                 return p_side[f][ar, ci]
 
             kind = jnp.where(acting, param("kind"), STAND)
+            # the reference's activation record: the atomic each unit executed (its tree's
+            # first valid action, or stand), dead units included, summed per side
+            atom = jnp.where(chosen >= 0, param("atomic"), A.STAND)
+            atoms = atoms + jax.ops.segment_sum(
+                jnp.ones(N, jnp.float32), side * A.N_ACTIONS + atom,
+                2 * A.N_ACTIONS).reshape(2, A.N_ACTIONS)
             if stop_after == "tree":
                 drift = pos + 1e-6 * kind[:, None]
                 worn = h - 1e-6 * (t % 2)  # a changing state: nothing is constant-folded
-                return (drift, worn, cd, tpos, tset, counts), (drift, worn)
+                return (drift, worn, cd, tpos, tset, counts, atoms), (drift, worn)
             crit, who, want_type = param("crit"), param("who"), param("type")
             name, margin = param("name"), param("margin")
 
@@ -391,7 +402,7 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
             if stop_after == "targets":
                 drift = pos + 1e-6 * tgt[:, None]
                 worn = h - 1e-6 * (t % 2)
-                return (drift, worn, cd, tpos, tset, counts), (drift, worn)
+                return (drift, worn, cd, tpos, tset, counts, atoms), (drift, worn)
 
             # combat: direct hits, grenade blasts (5 m around the target), healing
             hitting = (kind == ATTACK) & has
@@ -436,14 +447,16 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
 
             counted = jax.nn.one_hot(kind, len(ACTION_KINDS)) * alive[:, None]
             counts_new = counts + counted
-            return (pos_new, h_new, cd_new, tpos_new, tset_new, counts_new), (pos_new, h_new)
+            return ((pos_new, h_new, cd_new, tpos_new, tset_new, counts_new, atoms),
+                    (pos_new, h_new))
 
         carry0 = (pos0, max_h, jnp.zeros(N, jnp.int32),
                   jnp.zeros((2, len(T.TARGETS), 2), jnp.float32),
                   jnp.zeros((2, len(T.TARGETS)), bool),
-                  jnp.zeros((N, len(ACTION_KINDS)), jnp.float32))
+                  jnp.zeros((N, len(ACTION_KINDS)), jnp.float32),
+                  jnp.zeros((2, A.N_ACTIONS), jnp.float32))
         carry, (ps, hs) = jax.lax.scan(step, carry0, jnp.arange(steps))
-        return ps, hs, carry[5]
+        return ps, hs, carry[5], carry[6]
 
     batched = jax.vmap(one)
 

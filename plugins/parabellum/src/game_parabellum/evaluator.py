@@ -14,6 +14,18 @@ feature               length  meaning
                               heal, move_toward, move_away, go_to, set_target (the core's
                               action entropy reads these)
 ``actions_blue``      7       the same for Blue
+``atomic_counts_red``  101    Red's per-atomic activation record, as the reference keeps it
+                              (REFERENCE.md 3): how many unit-steps executed each action
+                              atomic of :mod:`~game_parabellum.atomics` (the tree's first
+                              valid action, or ``stand``; every unit, dead ones included, at
+                              every step), the side's nonzero counts in the order of their
+                              ids, padded with zeros (the core's behavioural complexity, the
+                              entropy over atomics, reads these)
+``atomic_ids_red``    101     the ids of those counts (-1 for the padding): sparse, since the
+                              run store keeps features of at most 256 numbers and a tree of at
+                              most 100 leaves runs at most 101 of the 501 action atomics
+``atomic_counts_blue``,       the same for Blue
+``atomic_ids_blue``   101
 ``unit_actions``      2240    per unit (Red's first, by type, as ``unit_positions``), how many
                               steps it performed each action while alive: ``(320, 7)``
                               flattened (too large to be kept in the run store; descriptors
@@ -57,6 +69,7 @@ import numpy as np
 from game.components import Evaluator, frame_timesteps
 from game.model import Matchup, Outcome
 
+from . import atomics as A
 from . import trees as T
 from .battle import (
     ACTION_KINDS,
@@ -73,6 +86,27 @@ from .variation import ENCODING
 TRAJECTORY = "parabellum-units"
 PAD_SIZES = (1, 4, 16, 64, 256, 1024, 4096)
 _CACHE = 4096
+#: the most action atomics a side can execute in a duel: its tree's at most 100 leaves, and stand
+MAX_ATOMICS = T.MAX_LEAVES + 1
+
+
+def sparse_counts(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(ids, counts)`` of the nonzero entries of dense per-atomic ``counts``, each padded to
+    :data:`MAX_ATOMICS` (ids -1, counts 0), float32."""
+    ids = np.flatnonzero(counts)[:MAX_ATOMICS]
+    out_ids = np.full(MAX_ATOMICS, -1, np.float32)
+    out_counts = np.zeros(MAX_ATOMICS, np.float32)
+    out_ids[:ids.size], out_counts[:ids.size] = ids, counts[ids]
+    return out_ids, out_counts
+
+
+def dense_counts(ids, counts) -> np.ndarray:
+    """The dense ``(501,)`` per-atomic counts of a sparse ``(ids, counts)`` pair."""
+    ids, counts = np.asarray(ids), np.asarray(counts, np.float64)
+    out = np.zeros(A.N_ACTIONS)
+    keep = ids >= 0
+    np.add.at(out, ids[keep].astype(int), counts[keep])
+    return out
 
 
 @attrs.frozen(eq=False)
@@ -114,6 +148,8 @@ class Battle(Evaluator):
         # the record: float16 positions and uint8 health of every unit at every step
         self.outcome_bytes = (steps + 1) * self.n_units * 5
         self.features = {"actions_red": len(ACTION_KINDS), "actions_blue": len(ACTION_KINDS),
+                         "atomic_counts_red": MAX_ATOMICS, "atomic_ids_red": MAX_ATOMICS,
+                         "atomic_counts_blue": MAX_ATOMICS, "atomic_ids_blue": MAX_ATOMICS,
                          "unit_actions": self.n_units * len(ACTION_KINDS),
                          "remaining_health": 2, "mean_health": 2, "end_step": 1,
                          "unit_positions": len(self.probe_steps) * self.n_units * 2}
@@ -188,7 +224,8 @@ class Battle(Evaluator):
 
     def play_raw(self, pairs, seeds, positions=None):
         """Run the compiled battle on ``pairs`` of trees: ``(positions (B, steps, N, 2),
-        health (B, steps, N), actions (B, N, 7) per unit, start (B, N, 2))`` as numpy arrays.
+        health (B, steps, N), actions (B, N, 7) per unit, start (B, N, 2), atomics (B, 2, 501)
+        per side)`` as numpy arrays.
 
         ``positions`` (``(B, N, 2)``) replaces the seeded start (tests place units by hand).
         The batch is padded to a size of ``pad_sizes``; at most ``batch`` pairs.
@@ -203,16 +240,18 @@ class Battle(Evaluator):
         start_p = np.concatenate([start, np.repeat(start[:1], pad, axis=0)])
         seeds_p = np.array([*seeds, *[seeds[0]] * pad], dtype=np.uint32)
         fn = battle_function(self.units, self.n_steps)
-        ps, hs, acts = fn(start_p, seeds_p, stack_programs(progs))
-        return (np.asarray(ps)[:b], np.asarray(hs)[:b], np.asarray(acts)[:b], start)
+        ps, hs, acts, atoms = fn(start_p, seeds_p, stack_programs(progs))
+        return (np.asarray(ps)[:b], np.asarray(hs)[:b], np.asarray(acts)[:b], start,
+                np.asarray(atoms)[:b])
 
     def _play(self, chunk) -> list[Outcome]:
         pairs = [(r, b) for _, r, b, _ in chunk]
         seeds = [s for *_, s in chunk]
-        ps, hs, acts, start = self.play_raw(pairs, seeds)
-        return [self._outcome(ps[k], hs[k], acts[k], start[k]) for k in range(len(chunk))]
+        ps, hs, acts, start, atoms = self.play_raw(pairs, seeds)
+        return [self._outcome(ps[k], hs[k], acts[k], start[k], atoms[k])
+                for k in range(len(chunk))]
 
-    def _outcome(self, ps, hs, acts, start) -> Outcome:
+    def _outcome(self, ps, hs, acts, start, atoms=None) -> Outcome:
         half = self.n_units // 2
         max_h = self._max_health
         start_red, start_blue = float(max_h[:half].sum()), float(max_h[half:].sum())
@@ -224,11 +263,17 @@ class Battle(Evaluator):
         probes = np.array(self.probe_steps) - 1
         positions = np.concatenate([start[None], ps]).astype(np.float16)
         health = np.concatenate([max_h[None], hs]).round().astype(np.uint8)
+        if atoms is None:
+            atoms = np.zeros((2, A.N_ACTIONS), np.float32)
+        (ids_red, counts_red), (ids_blue, counts_blue) = (sparse_counts(atoms[0]),
+                                                          sparse_counts(atoms[1]))
         return Outcome(
             (start_blue - end_blue) / start_blue, (start_red - end_red) / start_red,
             features={
                 "actions_red": acts[:half].sum(0).astype(np.float32),
                 "actions_blue": acts[half:].sum(0).astype(np.float32),
+                "atomic_counts_red": counts_red, "atomic_ids_red": ids_red,
+                "atomic_counts_blue": counts_blue, "atomic_ids_blue": ids_blue,
                 "unit_actions": acts.astype(np.float32).ravel(),
                 "remaining_health": np.array([end_red / start_red, end_blue / start_blue],
                                              np.float32),
