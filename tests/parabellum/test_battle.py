@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from game.model import Matchup
+from game_parabellum import Battle
 from game_parabellum import battle as B
 from game_parabellum import parse
 from game_parabellum.variation import Trees
@@ -40,10 +41,32 @@ def test_standing_deals_no_damage_and_attacking_beats_standing(full):
     assert attack_wins.features["end_step"][0] < full.n_steps  # Blue is wiped out
 
 
-def test_fitness_is_the_opponents_depleted_share_of_health(full):
+def test_fitness_is_one_minus_the_opponents_mean_health_fraction(full):
     (o,) = full.evaluate([m(ATTACKER, NO_GRENADES)])
     h = o.trajectory.health.astype(float)
     half = full.n_units // 2
+    share = h[-1] / h[0]
+    assert o.fitness_red == pytest.approx(1 - share[half:].mean())
+    assert o.fitness_blue == pytest.approx(1 - share[:half].mean())
+    assert 0 <= o.fitness_red <= 1 and 0 <= o.fitness_blue <= 1
+
+
+def test_the_fitness_options_on_hand_made_health():
+    ref, health = Battle(units=1, steps=2, fitness="reference"), Battle(units=1, steps=2,
+                                                                        fitness="health")
+    # Red untouched; Blue: spearman at 12 of 24, archer dead (0 of 2), the rest full
+    h = np.array([24, 2, 12, 2, 2, 12, 0, 12, 2, 2], float)
+    assert ref.fitnesses(h) == pytest.approx(((0.5 + 1) / 5, 0.0))  # each unit alike
+    assert health.fitnesses(h) == pytest.approx((14 / 42, 0.0))  # by health points
+    with pytest.raises(ValueError, match="domain.fitness must be one of reference, health"):
+        Battle(fitness="sum")
+
+
+def test_the_health_fitness_is_the_opponents_depleted_share_of_health():
+    ev = Battle(batch=4, fitness="health")
+    (o,) = ev.evaluate([m(ATTACKER, NO_GRENADES)])
+    h = o.trajectory.health.astype(float)
+    half = ev.n_units // 2
     assert o.fitness_red == pytest.approx(1 - h[-1, half:].sum() / h[0, half:].sum())
     assert o.fitness_blue == pytest.approx(1 - h[-1, :half].sum() / h[0, :half].sum())
     assert 0 <= o.fitness_red <= 1 and 0 <= o.fitness_blue <= 1

@@ -22,7 +22,7 @@ from game import Option, hookimpl
 
 from .battle import ACTION_KINDS, MAX_UNITS_PER_TYPE, UNITS
 from .descriptors import VARIANTS, Handcrafted, Positions
-from .evaluator import Battle, BattleRecord
+from .evaluator import FITNESS, Battle, BattleRecord
 from .render import MapRenderer
 from .trees import TreeError, parse, unparse
 from .variation import Mutation, Trees
@@ -71,6 +71,9 @@ def register_evaluators(register):
         "units": Option(32, min=1, max=MAX_UNITS_PER_TYPE, help="units per type and side"),
         "probes": Option(4, min=1, max=1000, help="steps whose positions are features"),
         "batch": Option(16, min=1, max=1024, help="battles per compiled call"),
+        "fitness": Option("reference", choices=FITNESS,
+                          help="reference: 1 - the opponent's mean health fraction per unit; "
+                               "health: the opponent's depleted share of its total health"),
     },
              help="two sides of 5 x 32 units running behaviour trees for 100 steps (JAX)")
 

@@ -1,7 +1,13 @@
 """The Parabellum battle as a GAME evaluator: batching, fitness, features and the trajectory.
 
-Fitness of a side = the opponent's depleted health as a fraction of its starting health
-(``(start - end) / start`` over all its units, in [0, 1]; not zero-sum: both sides can score).
+Fitness of a side (``domain.fitness``, both in [0, 1], not zero-sum: both sides can score):
+
+- ``reference`` (default), the reference code's (REFERENCE.md 1; the paper writes "sum"):
+  one minus the opponent's mean over its units of health / maximum health at the end, so
+  every unit weighs the same, a 2-health archer as a 24-health spearman;
+- ``health``, this plugin's before the reference was read: the opponent's depleted health as
+  a fraction of its starting health (``(start - end) / start`` summed over its units), which
+  weighs a spearman twelve times an archer.
 
 Features every valid outcome carries (lengths for the defaults: 32 units per type, 4 probes):
 
@@ -86,6 +92,8 @@ from .variation import ENCODING
 TRAJECTORY = "parabellum-units"
 PAD_SIZES = (1, 4, 16, 64, 256, 1024, 4096)
 _CACHE = 4096
+#: ``domain.fitness``: how a side's fitness is read from the opponent's health at the end
+FITNESS = ("reference", "health")
 #: the most action atomics a side can execute in a duel: its tree's at most 100 leaves, and stand
 MAX_ATOMICS = T.MAX_LEAVES + 1
 
@@ -133,7 +141,12 @@ class Battle(Evaluator):
     phenotype = ENCODING
     trajectory = TRAJECTORY
 
-    def __init__(self, steps: int = 100, units: int = 32, probes: int = 4, batch: int = 16):
+    def __init__(self, steps: int = 100, units: int = 32, probes: int = 4, batch: int = 16,
+                 fitness: str = "reference"):
+        if fitness not in FITNESS:
+            raise ValueError(f"domain.fitness must be one of {', '.join(FITNESS)}, "
+                             f"got {fitness!r}")
+        self.fitness = fitness
         for name, value, least in (("steps", steps, 1), ("units", units, 1),
                                    ("probes", probes, 1), ("batch", batch, 1)):
             if value < least:
@@ -251,6 +264,19 @@ class Battle(Evaluator):
         return [self._outcome(ps[k], hs[k], acts[k], start[k], atoms[k])
                 for k in range(len(chunk))]
 
+    def fitnesses(self, health) -> tuple[float, float]:
+        """``(fitness_red, fitness_blue)`` from every unit's ``health (N,)`` at the end, by
+        ``domain.fitness`` (see the module docstring)."""
+        half = self.n_units // 2
+        max_h = self._max_health
+        h = np.asarray(health, np.float64)
+        if self.fitness == "reference":
+            share = h / max_h
+            return 1.0 - float(share[half:].mean()), 1.0 - float(share[:half].mean())
+        start_red, start_blue = float(max_h[:half].sum()), float(max_h[half:].sum())
+        return ((start_blue - float(h[half:].sum())) / start_blue,
+                (start_red - float(h[:half].sum())) / start_red)
+
     def _outcome(self, ps, hs, acts, start, atoms=None) -> Outcome:
         half = self.n_units // 2
         max_h = self._max_health
@@ -268,7 +294,7 @@ class Battle(Evaluator):
         (ids_red, counts_red), (ids_blue, counts_blue) = (sparse_counts(atoms[0]),
                                                           sparse_counts(atoms[1]))
         return Outcome(
-            (start_blue - end_blue) / start_blue, (start_red - end_red) / start_red,
+            *self.fitnesses(hs[-1]),
             features={
                 "actions_red": acts[:half].sum(0).astype(np.float32),
                 "actions_blue": acts[half:].sum(0).astype(np.float32),
