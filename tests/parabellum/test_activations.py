@@ -47,7 +47,8 @@ def test_a_tree_that_always_runs_one_action_counts_units_times_steps_on_it(full)
     red, blue = counts(o, "red"), counts(o, "blue")
     assert red[mark] == per_side and red.sum() == per_side
     assert blue[A.STAND] == per_side and blue.sum() == per_side
-    assert o.features["atomic_ids_red"][0] == mark and (o.features["atomic_ids_red"][1:] == -1).all()
+    ids = o.features["atomic_ids_red"]
+    assert ids[0] == mark and (ids[1:] == -1).all()
     assert len(o.features["atomic_counts_red"]) == MAX_ATOMICS <= 256  # kept in the run store
 
 

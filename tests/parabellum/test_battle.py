@@ -3,9 +3,8 @@
 import numpy as np
 import pytest
 from game.model import Matchup
-from game_parabellum import Battle
+from game_parabellum import Battle, parse
 from game_parabellum import battle as B
-from game_parabellum import parse
 from game_parabellum.variation import Trees
 
 from .conftest import MAX_HEALTH, parked, play, unit
