@@ -41,6 +41,8 @@ def main(argv=None) -> None:
     ap.add_argument("--processes", type=int, default=0,
                     help="also run this many single-threaded processes side by side")
     ap.add_argument("--no-breakdown", action="store_true")
+    ap.add_argument("--geometry", default="reference", choices=("reference", "near"),
+                    help="domain.geometry of the battles")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.cores:
@@ -52,7 +54,7 @@ def main(argv=None) -> None:
     from game_parabellum.evaluator import Battle
     from game_parabellum.variation import Trees
 
-    ev = Battle(steps=args.steps, batch=args.batch)
+    ev = Battle(steps=args.steps, batch=args.batch, geometry=args.geometry)
     space = Trees(init_depth=args.depth)
     rng = np.random.default_rng(0)
 
@@ -60,7 +62,7 @@ def main(argv=None) -> None:
         pairs = [(space.sample(rng, "red"), space.sample(rng, "blue"))
                  for _ in range(args.batch)]
         progs = B.stack_programs([(ev._program(r), ev._program(b)) for r, b in pairs])
-        pos = np.stack([B.start_positions(0, ev.units)] * args.batch)
+        pos = np.stack([B.start_positions(0, ev.units, ev.geometry)] * args.batch)
         return pos, np.zeros(args.batch, np.uint32), progs
 
     cpu = []
@@ -71,7 +73,7 @@ def main(argv=None) -> None:
         cpu.append(time.process_time() - c)
         return time.perf_counter() - t
 
-    fn = B.battle_function(ev.units, ev.n_steps)
+    fn = B.battle_function(ev.units, ev.n_steps, "", ev.geometry)
     compile_s = timed(fn, batch_inputs())
     if args.child:
         inputs = [batch_inputs() for _ in range(args.repeats)]  # drawn before the barrier
@@ -113,7 +115,8 @@ def main(argv=None) -> None:
         # CPU time (process_time), the variants measured in turn round after round, same
         # inputs for all in a round: steadier than wall time on a shared machine
         stops = ("", "sensing", "tree", "targets")
-        fns = {stop: B.battle_function(ev.units, ev.n_steps, stop) for stop in stops}
+        fns = {stop: B.battle_function(ev.units, ev.n_steps, stop, ev.geometry)
+               for stop in stops}
         samples: dict[str, list[float]] = {stop: [] for stop in stops}
         for stop in stops[1:]:
             timed(fns[stop], batch_inputs())  # compile
@@ -137,7 +140,8 @@ def main(argv=None) -> None:
         import subprocess
 
         cmd = [sys.executable, __file__, "--child", "--depth", str(args.depth), "--batch",
-               str(args.batch), "--repeats", str(args.repeats), "--steps", str(args.steps)]
+               str(args.batch), "--repeats", str(args.repeats), "--steps", str(args.steps),
+               "--geometry", args.geometry]
         procs = [subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
                  for _ in range(args.processes)]
         for p in procs:  # every child compiled and drew its inputs

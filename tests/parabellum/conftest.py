@@ -30,14 +30,15 @@ def parked() -> np.ndarray:
 
 @pytest.fixture(scope="session")
 def rules():
-    """An evaluator of battles with one unit per type per side and 12 steps."""
-    return Battle(units=1, steps=12, batch=1)
+    """An evaluator of battles with one unit per type per side and 12 steps (``near``
+    geometry: no noise, no pushes, so hand-placed units stay where the rules put them)."""
+    return Battle(units=1, steps=12, batch=1, geometry="near")
 
 
 @pytest.fixture(scope="session")
 def full():
     """The real battle: 5 x 32 units per side, 100 steps, batches of up to 4."""
-    return Battle(batch=4)
+    return Battle(batch=4, geometry="near")
 
 
 @pytest.fixture

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from game import Option, hookimpl
 
-from .battle import ACTION_KINDS, MAX_UNITS_PER_TYPE, UNITS
+from .battle import ACTION_KINDS, GEOMETRIES, MAX_UNITS_PER_TYPE, UNITS
 from .descriptors import VARIANTS, Handcrafted, Positions
 from .evaluator import FITNESS, Battle, BattleRecord
 from .render import MapRenderer
@@ -71,6 +71,10 @@ def register_evaluators(register):
         "units": Option(32, min=1, max=MAX_UNITS_PER_TYPE, help="units per type and side"),
         "probes": Option(4, min=1, max=1000, help="steps whose positions are features"),
         "batch": Option(16, min=1, max=1024, help="battles per compiled call"),
+        "geometry": Option("reference", choices=GEOMETRIES,
+                           help="near: 16 m between the sides, no collisions; reference: the "
+                                "reference code's sectors (~40 m apart), radii and pushes, "
+                                "movement noise, border sampling, cooldowns"),
         "fitness": Option("reference", choices=FITNESS,
                           help="reference: 1 - the opponent's mean health fraction per unit; "
                                "health: the opponent's depleted share of its total health"),

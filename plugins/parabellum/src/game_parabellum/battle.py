@@ -74,6 +74,16 @@ from . import trees as T
 
 MAP = 100.0
 BLAST = 5.0
+#: ``domain.geometry``: ``near``, this plugin's (16 m between the sides, no collisions, no
+#: noise), or ``reference``, the reference code's (REFERENCE.md 1): see :func:`start_positions`
+#: and :func:`battle_function`
+GEOMETRIES = ("near", "reference")
+#: unit radii in metres (the reference's; ``geometry = "reference"`` only)
+RADIUS = {"spearman": 0.6, "archer": 0.3, "cavalry": 0.45, "healer": 0.3, "grenadier": 0.45}
+PUSH = 0.01  # the reference's push factor
+PUSH_SCALE = 65536.0  # the push pass sums in fixed point: 2^-16 m
+NOISE = 0.02  # standard deviation of the reference's movement noise, m
+BORDER_SAMPLES = 30  # points at which the reference samples a move's path against the border
 #: type: (health, attack or heal, range m, sight m, speed m/step, cooldown steps)
 UNITS = {
     "spearman": (24, 1, 1, 15, 1, 1),
@@ -129,12 +139,57 @@ def unit_table(n: int) -> dict[str, np.ndarray]:
             "range": s[:, 2], "sight": s[:, 3], "speed": s[:, 4], "cooldown": s[:, 5]}
 
 
-def start_positions(seed: int, n: int) -> np.ndarray:
-    """``(10 n, 2)`` float32 start positions for seed ``seed`` (see the module docstring)."""
+def start_positions(seed: int, n: int, geometry: str = "near") -> np.ndarray:
+    """``(10 n, 2)`` float32 start positions for seed ``seed``.
+
+    ``near`` (see the module docstring): Blue uniform over x 10-90, y 10-42 m, Red mirrored
+    through y = 50, 16 m apart. ``reference``, the reference code's starting sectors: each of
+    Blue's units in a uniform 1 m cell of x 33-66, y 10-30 (inclusive) plus U(.25, .75) per
+    axis, Red's likewise in the mirrored sector, y 70-90, drawn apart: the sides start about
+    39.5 m apart, far out of sight (15 m).
+    """
     rng = np.random.default_rng(np.random.SeedSequence([int(seed) & 0xFFFFFFFF, 7]))
+    if geometry == "reference":
+        def sector(y0):
+            cells = np.stack([rng.integers(33, 67, 5 * n), rng.integers(y0, y0 + 21, 5 * n)], 1)
+            return cells + rng.uniform(0.25, 0.75, (5 * n, 2))
+
+        blue = sector(10)
+        return np.concatenate([sector(70), blue]).astype(np.float32)
     blue = np.stack([rng.uniform(10, 90, 5 * n), rng.uniform(10, 42, 5 * n)], axis=1)
     red = blue * [1, -1] + [0, MAP]
     return np.concatenate([red, blue]).astype(np.float32)
+
+
+def border_stop(pos, step, xp=np):
+    """Where moves ``step (N, 2)`` from ``pos (N, 2)`` end by the reference's border rule: the
+    path is sampled at 30 evenly spaced points (the last the full move); the unit stops at the
+    sample before the first one on or beyond the border (0 or 100 m), or at its start."""
+    samples = xp.arange(1, BORDER_SAMPLES + 1, dtype=xp.float32) / BORDER_SAMPLES
+    path = pos[:, None, :] + samples[None, :, None] * step[:, None, :]
+    out = ((path <= 0.0) | (path >= MAP)).any(-1)  # (N, 30)
+    first = xp.argmax(out, axis=1)
+    frac = xp.where(out.any(1), first.astype(xp.float32) / BORDER_SAMPLES, 1.0)
+    return pos + frac[:, None] * step
+
+
+def push_apart(pos, radius, xp=np):
+    """The reference's one push pass: ``pos_i + 0.01 sum_j (pos_i - pos_j) max(0, (r_i + r_j)
+    / d_ij - 1)`` (``radius (N,)``: 0 for a dead unit)."""
+    px = pos[:, None, 0] - pos[None, :, 0]
+    py = pos[:, None, 1] - pos[None, :, 1]
+    d2 = px * px + py * py
+    reach = radius[:, None] + radius[None, :]
+    close = (d2 > 0) & (d2 < reach * reach)  # overlapping: the only pairs that push
+    over = xp.where(close, reach / xp.sqrt(xp.where(close, d2, 1.0)) - 1.0, 0.0)
+    # summed in fixed point (2^-16 m): an integer sum is exact in any order, so the result
+    # does not depend on how XLA vectorises the reduction for a batch size (float sums did,
+    # by an ulp; a duel must not depend on its batch)
+    def total(x):
+        return (xp.round(x * PUSH_SCALE).astype(xp.int32).sum(1).astype(xp.float32)
+                / PUSH_SCALE)
+
+    return pos + PUSH * xp.stack([total(px * over), total(py * over)], 1)
 
 
 # -- trees as jump tables ----------------------------------------------------------------------
@@ -234,7 +289,7 @@ def stack_programs(pairs: Sequence[tuple[dict, dict]]) -> dict[str, np.ndarray]:
 # -- the compiled battle -----------------------------------------------------------------------
 
 @functools.cache
-def battle_function(n: int, steps: int, stop_after: str = ""):
+def battle_function(n: int, steps: int, stop_after: str = "", geometry: str = "near"):
     """The jitted, batched battle for ``n`` units per type per side and ``steps`` steps.
 
     The returned function takes ``positions (B, 10n, 2)`` float32, ``seeds (B,)`` uint32 and
@@ -247,6 +302,14 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
     ``stop_after`` ("sensing", "tree", "targets") makes a variant that skips the later phases
     of each step, for the benchmark's breakdown. Cached: one function (and one compilation per batch
     size) per process.
+
+    ``geometry = "reference"`` plays the reference code's step (REFERENCE.md 1) where ours
+    differs: a unit that attacked or healed waits ``cooldown`` whole steps (every second step,
+    the grenadier every fourth); every unit's move gets N(0, 0.02^2) noise per axis; a move
+    stops before the first of 30 points along its path that is on or beyond the border; then
+    positions are clipped to the map, units are pushed apart once (``dp_i = 0.01 sum_j (p_i -
+    p_j) max(0, (r_i + r_j) / d_ij - 1)``, radii :data:`RADIUS`, a dead unit's 0) and clipped
+    again. (Moving away stays a step of the unit's speed, as in ours.)
     """
     import jax
     import jax.numpy as jnp
@@ -270,6 +333,8 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
     sight2 = sight ** 2
     speed = jnp.asarray(u["speed"])
     cooldown = jnp.asarray(u["cooldown"]).astype(jnp.int32)
+    reference = geometry == "reference"
+    radius = jnp.asarray([RADIUS[t] for t in T.UNIT_TYPES], jnp.float32)[typ]
     is_gren = typ == GRENADIER
     gren_idx = jnp.asarray(np.flatnonzero(u["type"] == GRENADIER))
     eye = jnp.eye(N, dtype=bool)
@@ -420,7 +485,8 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
                 jnp.int8).sum(1, dtype=jnp.int8).astype(jnp.float32)  # (N,): < 128 grenadiers
             healed = jax.ops.segment_sum(jnp.where(healing, heal_amt, 0.0), tgt, N)
             h_new = jnp.where(alive, jnp.clip(h - direct - blast + healed, 0.0, max_h), h)
-            cd_new = jnp.where(hitting | healing, cooldown - 1, jnp.maximum(cd - 1, 0))
+            cd_new = jnp.where(hitting | healing, cooldown if reference else cooldown - 1,
+                               jnp.maximum(cd - 1, 0))
 
             # movement
             moving = (kind == TOWARD) & has | (kind == AWAY) & has | (kind == GO_TO)
@@ -432,8 +498,17 @@ def battle_function(n: int, steps: int, stop_after: str = ""):
             stride = jnp.where(kind == AWAY, -speed, jnp.where(
                 kind == GO_TO, jnp.minimum(speed, dist - margin * sight),
                 jnp.minimum(speed, dist)))
-            pos_new = jnp.where(moving[:, None],
-                                jnp.clip(pos + unit_dir * stride[:, None], 0.0, MAP), pos)
+            if not reference:
+                pos_new = jnp.where(moving[:, None],
+                                    jnp.clip(pos + unit_dir * stride[:, None], 0.0, MAP), pos)
+            else:
+                step_vec = jnp.where((moving & alive)[:, None], unit_dir * stride[:, None], 0.0)
+                step_vec = step_vec + NOISE * jax.random.normal(
+                    jax.random.fold_in(k2, 1), (N, 2), jnp.float32)
+                moved = jnp.clip(border_stop(pos, step_vec, jnp), 0.0, MAP)
+                # one push pass: overlapping units move apart, a dead unit has radius 0
+                pos_new = jnp.clip(push_apart(moved, jnp.where(h_new > 0, radius, 0.0), jnp),
+                                   0.0, MAP)
 
             # target positions: per side and name, the lowest-numbered setter wins
             setting = (kind == SET_TARGET) & has

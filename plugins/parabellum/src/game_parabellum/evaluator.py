@@ -79,6 +79,7 @@ from . import atomics as A
 from . import trees as T
 from .battle import (
     ACTION_KINDS,
+    GEOMETRIES,
     MAP,
     MAX_UNITS_PER_TYPE,
     battle_function,
@@ -142,7 +143,11 @@ class Battle(Evaluator):
     trajectory = TRAJECTORY
 
     def __init__(self, steps: int = 100, units: int = 32, probes: int = 4, batch: int = 16,
-                 fitness: str = "reference"):
+                 fitness: str = "reference", geometry: str = "reference"):
+        if geometry not in GEOMETRIES:
+            raise ValueError(f"domain.geometry must be one of {', '.join(GEOMETRIES)}, "
+                             f"got {geometry!r}")
+        self.geometry = geometry
         if fitness not in FITNESS:
             raise ValueError(f"domain.fitness must be one of {', '.join(FITNESS)}, "
                              f"got {fitness!r}")
@@ -190,7 +195,7 @@ class Battle(Evaluator):
 
     def _start(self, seed: int) -> np.ndarray:
         if seed not in self._starts:
-            self._starts[seed] = start_positions(seed, self.units)
+            self._starts[seed] = start_positions(seed, self.units, self.geometry)
         return self._starts[seed]
 
     def _check(self, genome):
@@ -252,7 +257,7 @@ class Battle(Evaluator):
         progs += [progs[0]] * pad
         start_p = np.concatenate([start, np.repeat(start[:1], pad, axis=0)])
         seeds_p = np.array([*seeds, *[seeds[0]] * pad], dtype=np.uint32)
-        fn = battle_function(self.units, self.n_steps)
+        fn = battle_function(self.units, self.n_steps, "", self.geometry)
         ps, hs, acts, atoms = fn(start_p, seeds_p, stack_programs(progs))
         return (np.asarray(ps)[:b], np.asarray(hs)[:b], np.asarray(acts)[:b], start,
                 np.asarray(atoms)[:b])
