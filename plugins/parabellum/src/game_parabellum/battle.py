@@ -1,6 +1,9 @@
 """The Parabellum battle simulator, in JAX: one compiled step that interprets any behaviour tree.
 
-The battle (paper, section "Case Study: Parabellum"; the issue's unit table):
+The battle (paper, section "Case Study: Parabellum"; the issue's unit table). What follows is
+the ``near`` geometry; ``domain.geometry = "reference"`` (the default of the evaluator) plays
+the reference code's starting sectors, radii and pushes, movement noise, border rule and
+cooldowns instead (:func:`start_positions`, :func:`battle_function`):
 
 - Two sides, Red (units ``0 .. 5n-1``) and Blue (``5n .. 10n-1``), each ``n`` (32) units of
   each of five types, ordered by type within a side. The map is 100 x 100 m, open, without
