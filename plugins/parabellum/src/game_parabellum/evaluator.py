@@ -11,44 +11,44 @@ Fitness of a side (``domain.fitness``, both in [0, 1], not zero-sum: both sides 
 
 Features every valid outcome carries (lengths for the defaults: 32 units per type, 4 probes):
 
-====================  ======  ===============================================================
-feature               length  meaning
-====================  ======  ===============================================================
-``actions_red``       7       how many times Red's living units performed each action over
-                              the battle (unit-steps), in the order of
-                              :data:`~game_parabellum.battle.ACTION_KINDS`: stand, attack,
-                              heal, move_toward, move_away, go_to, set_target (the core's
-                              action entropy reads these)
-``actions_blue``      7       the same for Blue
-``atomic_counts_red``  101    Red's per-atomic activation record, as the reference keeps it
-                              (REFERENCE.md 3): how many unit-steps executed each action
-                              atomic of :mod:`~game_parabellum.atomics` (the tree's first
-                              valid action, or ``stand``; every unit, dead ones included, at
-                              every step), the side's nonzero counts in the order of their
-                              ids, padded with zeros (the core's behavioural complexity, the
-                              entropy over atomics, reads these)
-``atomic_ids_red``    101     the ids of those counts (-1 for the padding): sparse, since the
-                              run store keeps features of at most 256 numbers and a tree of at
-                              most 100 leaves runs at most 101 of the 501 action atomics
-``atomic_counts_blue``,       the same for Blue
-``atomic_ids_blue``   101
-``unit_actions``      2240    per unit (Red's first, by type, as ``unit_positions``), how many
-                              steps it performed each action while alive: ``(320, 7)``
-                              flattened (too large to be kept in the run store; descriptors
-                              and custom analyses read it from the outcome)
-``remaining_health``  2       Red's and Blue's remaining health as a fraction of the start
-``mean_health``       2       Red's and Blue's mean over its units of health / maximum health
-                              when the battle is decided (the ``end_step``: one side's last
-                              unit fell, or the end), as the reference's handcrafted
-                              descriptor measures it; a unit's share counts the same whatever
-                              its type (a 2-health archer as a 24-health spearman)
-``end_step``          1       the step at which one side had no living unit left, or
-                              ``steps`` when both still had some
-``unit_positions``    2560    every unit's position at the ``probes`` steps (25, 50, 75,
-                              100), ``(probes, 320 units, xy)`` flattened, Red's units first,
-                              divided by the map size (100 m) so in [0, 1]; a dead unit stays
-                              where it fell
-====================  ======  ===============================================================
+========================  ======  ===============================================================
+feature                   length  meaning
+========================  ======  ===============================================================
+``actions_red``           7       how many times Red's living units performed each action over
+                                  the battle (unit-steps), in the order of
+                                  :data:`~game_parabellum.battle.ACTION_KINDS`: stand, attack,
+                                  heal, move_toward, move_away, go_to, set_target (the core's
+                                  action entropy reads these)
+``actions_blue``          7       the same for Blue
+``atomic_counts_red``     101     Red's per-atomic activation record, as the reference keeps it
+                                  (REFERENCE.md 3): how many unit-steps executed each action
+                                  atomic of :mod:`~game_parabellum.atomics` (the tree's first
+                                  valid action, or ``stand``; every unit, dead ones included, at
+                                  every step), the side's nonzero counts in the order of their
+                                  ids, padded with zeros (the core's behavioural complexity, the
+                                  entropy over atomics, reads these)
+``atomic_ids_red``        101     the ids of those counts (-1 for the padding): sparse, since the
+                                  run store keeps features of at most 256 numbers and a tree of at
+                                  most 100 leaves runs at most 101 of the 501 action atomics
+``atomic_counts_blue``    101     the same for Blue
+``atomic_ids_blue``       101     the same for Blue
+``unit_actions``          2240    per unit (Red's first, by type, as ``unit_positions``), how many
+                                  steps it performed each action while alive: ``(320, 7)``
+                                  flattened (too large to be kept in the run store; descriptors
+                                  and custom analyses read it from the outcome)
+``remaining_health``      2       Red's and Blue's remaining health as a fraction of the start
+``mean_health``           2       Red's and Blue's mean over its units of health / maximum health
+                                  when the battle is decided (the ``end_step``: one side's last
+                                  unit fell, or the end), as the reference's handcrafted
+                                  descriptor measures it; a unit's share counts the same whatever
+                                  its type (a 2-health archer as a 24-health spearman)
+``end_step``              1       the step at which one side had no living unit left, or
+                                  ``steps`` when both still had some
+``unit_positions``        2560    every unit's position at the ``probes`` steps (25, 50, 75,
+                                  100), ``(probes, 320 units, xy)`` flattened, Red's units first,
+                                  divided by the map size (100 m) so in [0, 1]; a dead unit stays
+                                  where it fell
+========================  ======  ===============================================================
 
 Batches: duels are played ``batch`` (16) at a time; a smaller batch is padded (with copies of
 its first duel) to the next size of :data:`PAD_SIZES` (1, 4, 16, ..., up to ``batch``), so a
