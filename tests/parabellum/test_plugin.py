@@ -138,3 +138,23 @@ def test_process_workers_give_the_serial_run(parabellum, tmp_path):
     process = make_run(tmp_path / "process", "parabellum", executor="process", **SETTINGS)
     assert run_content(process) == run_content(serial)
     assert np.isfinite([r[4] for r in run_content(serial)["tournament"]]).all()
+
+
+def test_analyze_reports_the_entropy_over_atomics(parabellum, tmp_path):
+    from game.analysis import measures
+    from game.store import RunStore
+
+    out = tmp_path / "run"
+    assert invoke("run", *TINY, "--executor", "serial", "--seed", "2", "--out", out).exit_code == 0
+    result = json.loads(invoke("analyze", out, "--json", "--quiet").output)
+    store = RunStore.open(str(out))
+    rows = store.conn.execute("SELECT features FROM analysis_duels WHERE valid = 1").fetchall()
+    store.close()
+    feats = [json.loads(r[0]) for r in rows]
+    # the red side's mean over the duels of the entropy (log2) of its per-atomic counts
+    assert len(feats) == 9 and list(result["complexity"]["red"]) == ["1"]  # red gen 1 x 3 blues
+    red = result["complexity"]["red"]["1"]
+    assert red == pytest.approx(np.mean([measures.entropy(f["atomic_counts_red"])
+                                         for f in feats]), abs=1e-9)
+    header = invoke("analyze", out, "--quiet").output.splitlines()[2]
+    assert header.count("┃") == 11  # ten columns: complexity is the last

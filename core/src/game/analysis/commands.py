@@ -139,8 +139,9 @@ def _print(result) -> None:
 
     table = Table(title=f"intergenerational tournament: {result['duels']} duels "
                         f"({result['invalid_duels']} invalid)")
+    complexity = result.get("complexity") or {}  # entropy of the action (atomic) counts
     for col in ("side", "gen", "elo", "coverage", "qd_score", "cum cov", "cum qd",
-                "novelty", "size"):
+                "novelty", "size", *(("complexity",) if complexity else ())):
         table.add_column(col, justify="right")
     for side in ("red", "blue"):
         for g in map(str, result["generations"][side]):
@@ -148,7 +149,9 @@ def _print(result) -> None:
                         for k in ("coverage", "qd_score", "coverage_cumulative",
                                   "qd_score_cumulative")]
             table.add_row(side, g, f"{result['elo'][side][g]:.1f}", *measured,
-                          f"{result['novelty'][side][g]:.2f}", f"{result['size'][side][g]:.2f}")
+                          f"{result['novelty'][side][g]:.2f}", f"{result['size'][side][g]:.2f}",
+                          *((f"{complexity.get(side, {}).get(g, float('nan')):.2f}",)
+                            if complexity else ()))
     console = Console()
     console.print(table)
     if result.get("seed_robustness"):
