@@ -35,12 +35,19 @@ def test_every_tree_leaf_maps_onto_one_atomic_of_its_kind():
                 assert i not in seen, (quals, seen.get(i))
                 seen[i] = quals
     assert A.atomic_id(("A", ("go_to", "t4", "50"))) == A.IDS[("go_to", ("E", "50"))]
-    assert A.atomic_id(("C", ("in_reach", "enemy", "any"))) == A.IDS[
+    assert A.atomic_id(T.parse("C(in_reach enemy any)")) == A.IDS[
         ("in_reach", ("foe", "them_from_me", "0", "any"))]
-    # all but the 84 in_reach variants with another source or more steps
-    assert len(A.EXPRESSIBLE) == 628 - 84 and all(i < 501 for i in range(501)
-                                                  if i in A.EXPRESSIBLE)
-    assert set(range(A.N_ACTIONS)) <= A.EXPRESSIBLE
+    assert A.atomic_id(T.parse("C(in_reach ally me_from_them 2 cavalry)")) == A.IDS[
+        ("in_reach", ("friend", "me_from_them", "2", "cavalry"))]
+    # the grammar writes every atomic of the vocabulary
+    assert A.EXPRESSIBLE == frozenset(range(628))
+
+
+def test_in_reach_has_a_short_form_that_prints_back():
+    for text in ("C(in_reach enemy any)", "C(in_reach ally me_from_them 2 cavalry)",
+                 "C(in_reach enemy them_from_me 3 archer)"):
+        assert T.unparse(T.parse(text)) == text
+    assert T.parse("C(in_reach enemy any)") == T.parse("C(in_reach enemy them_from_me 0 any)")
 
 
 def test_the_command_lists_the_atomics_and_their_count():

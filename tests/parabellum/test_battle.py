@@ -233,3 +233,21 @@ def test_a_bad_tree_is_an_invalid_outcome_with_its_reason(full):
     assert not odd.valid and odd.reason == "bad blue tree: not a tree: list"
     (text,) = full.evaluate([Matchup(STAND, ATTACKER, 0)])  # text phenotypes are parsed
     assert text.valid and text.fitness_blue > 0.9
+
+
+@pytest.mark.parametrize(("source", "steps", "true"), [
+    ("them_from_me", 0, False),  # cavalry range 1 < 5 m
+    ("them_from_me", 1, True),  # 1 + 1 x 6 m/step
+    ("me_from_them", 0, True),  # the archer's range 15
+])
+def test_in_reach_measures_from_either_side_with_steps(rules, source, steps, true):
+    pos = parked()
+    pos[unit("red", "cavalry")] = [50, 50]
+    pos[unit("blue", "archer")] = [50, 55]
+    mark = "A(set_target t0 closest enemy any)"
+    tree = f"F(S(C(in_reach enemy {source} {steps} any), {mark}), A(stand))"
+    *_, atoms = rules.play_raw([(parse(tree), parse(STAND))], [0], pos[None])
+    from game_parabellum import atomics as A
+
+    marked = atoms[0, 0, A.IDS[("set_target", ("A", "closest", "foe", "any"))]]
+    assert marked == (rules.n_steps if true else 0)

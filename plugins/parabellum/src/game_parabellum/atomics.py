@@ -30,8 +30,8 @@ qualifiers vary in the order written, the last fastest.
 Our tree grammar (:mod:`.trees`) writes the same atomics with its own words: ``ally`` /
 ``enemy`` for friend / foe, slots ``t0`` .. ``t4`` for A .. E, and ``in_reach <who> <type>``
 for ``in_reach <who> them_from_me 0 <type>`` (within my own range). :func:`atomic_id` maps a
-tree leaf onto this vocabulary; :data:`EXPRESSIBLE` is the set of ids our grammar can write
-(the ``in_reach`` variants with other sources or steps are not in the grammar yet).
+tree leaf onto this vocabulary; :data:`EXPRESSIBLE` is the set of ids our grammar can write:
+all 628.
 """
 
 from __future__ import annotations
@@ -111,7 +111,7 @@ def atomic_id(leaf: T.Tree) -> int:
     elif name == "in_sight":
         key = (_WHO[q[0]], q[1])
     elif name == "in_reach":
-        key = (_WHO[q[0]], "them_from_me", "0", q[1])
+        key = (_WHO[q[0]], q[1], q[2], q[3])
     elif name == "is_dying":
         key = (_WHO.get(q[0], q[0]), q[1])
     elif name == "is_set_target":

@@ -48,14 +48,17 @@ within its own attack range. Validity and effects of the actions:
   closer unit (distances to 1/2 m^2 there); random: fresh 23-bit draws ``u`` per unit and step
   from the duel's key, candidate ``j`` ranked by ``u_i XOR u'_j`` for chooser ``i``, so
   different units pick differently. Remaining ties go to the lowest-numbered unit.
-- Conditions: ``in_sight`` / ``in_reach`` as above; ``is_dying self|ally|enemy p``: my health,
-  or the lowest health fraction of an ally / enemy in sight, is below ``p`` % of maximum;
+- Conditions: ``in_sight`` as above; ``in_reach <who> <source> <s> <type>``: ``them_from_me``,
+  one of them is within my range + ``s`` steps of my speed (``s`` = 0: in reach);
+  ``me_from_them``, I am within one's range + ``s`` steps of its speed (the reference's);
+  ``is_dying self|ally|enemy p``: my health, or the lowest health fraction of an ally /
+  enemy in sight, is below ``p`` % of maximum;
   ``is_type``; ``is_set_target <name>``.
 
 Speed: per step, the pairwise squared distances of all ``10n`` units are computed once and
 reused for sensing, target choice and combat; there is no neighbour search (the grenades'
 5 m blasts measure from their at most ``2n`` targets, a small block). Sensing reduces the
-distances to per-unit facts ("an enemy archer is in reach": :data:`N_COLUMNS` = 66 columns);
+distances to per-unit facts ("an enemy archer is in reach": :data:`N_COLUMNS` = 160 columns);
 the tree walk then needs only those facts: a tree is compiled to jump tables (for each leaf,
 the leaf ticked next on success and on failure, always a later leaf),
 so the walk is one pass over the leaves in preorder. Only the action finally chosen needs a
@@ -106,8 +109,8 @@ CRIT = {c: i for i, c in enumerate(T.CRITERIA)}
 # columns of the per-unit fact table the tree walk reads
 C_TRUE = 0
 C_SIGHT = 1  # + who * 6 + type
-C_REACH = C_SIGHT + 12
-C_DYING = C_REACH + 12  # + who3 * 3 + threshold
+C_REACH = C_SIGHT + 12  # + ((who * 2 + source) * 4 + steps) * 6 + type
+C_DYING = C_REACH + 96  # + who3 * 3 + threshold
 C_TYPE = C_DYING + 9
 C_SET = C_TYPE + 5  # + name
 C_ATTACK = C_SET + len(T.TARGETS)  # + type
@@ -206,7 +209,8 @@ def _leaf_code(leaf: T.Tree) -> dict[str, float]:
         if name == "in_sight":
             col = C_SIGHT + who[q[0]] * 6 + ty[q[1]]
         elif name == "in_reach":
-            col = C_REACH + who[q[0]] * 6 + ty[q[1]]
+            col = C_REACH + ((who[q[0]] * 2 + T.SOURCES.index(q[1])) * 4
+                             + T.STEPS.index(q[2])) * 6 + ty[q[3]]
         elif name == "is_dying":
             col = C_DYING + ("self", "ally", "enemy").index(q[0]) * 3 + T.THRESHOLDS.index(q[1])
         elif name == "is_type":
@@ -331,7 +335,8 @@ def battle_function(n: int, steps: int, stop_after: str = "", geometry: str = "n
     max_h = jnp.asarray(u["health"])
     attack = jnp.where(typ == HEALER, 0.0, jnp.asarray(u["attack"]))
     heal_amt = jnp.where(typ == HEALER, jnp.asarray(u["attack"]), 0.0)
-    range2 = jnp.asarray(u["range"]) ** 2
+    rng_ = jnp.asarray(u["range"])
+    range2 = rng_ ** 2
     sight = jnp.asarray(u["sight"])
     sight2 = sight ** 2
     speed = jnp.asarray(u["speed"])
@@ -372,18 +377,28 @@ def battle_function(n: int, steps: int, stop_after: str = "", geometry: str = "n
             # every fact about a pair in one int8 of bits, OR-reduced over each group of n
             # units (side, type) at once: one pass (XLA fuses it; separate boolean
             # reductions cost several times more)
-            weak = (frac[None, :] < thresholds[:, None]).astype(jnp.int8)  # (3, N)
-            bits = (vis.astype(jnp.int8) | (reach.astype(jnp.int8) << 1)
-                    | ((reach & damaged[None, :]).astype(jnp.int8) << 2)
-                    | (vis.astype(jnp.int8) * ((weak[0] << 3) | (weak[1] << 4)
-                                               | (weak[2] << 5))[None, :]))
-            g = relative(jax.lax.reduce(bits.reshape(N, 2, 5, n), np.int8(0),
+            weak = (frac[None, :] < thresholds[:, None]).astype(jnp.int16)  # (3, N)
+            bits = (vis.astype(jnp.int16) | (reach.astype(jnp.int16) << 1)
+                    | ((reach & damaged[None, :]).astype(jnp.int16) << 2)
+                    | (vis.astype(jnp.int16) * ((weak[0] << 3) | (weak[1] << 4)
+                                                | (weak[2] << 5))[None, :]))
+            # in_reach's other reaches: mine + s steps (bits 6-8), theirs + s steps (9-12)
+            for s_ in range(1, 4):
+                bits = bits | ((pair & (d2 <= ((rng_ + s_ * speed) ** 2)[:, None]))
+                               .astype(jnp.int16) << (5 + s_))
+            for s_ in range(4):
+                bits = bits | ((pair & (d2 <= ((rng_ + s_ * speed) ** 2)[None, :]))
+                               .astype(jnp.int16) << (9 + s_))
+            g = relative(jax.lax.reduce(bits.reshape(N, 2, 5, n), np.int16(0),
                                         jax.lax.bitwise_or, (3,)))  # (N, ally/enemy, 5)
 
             def bit(b):
                 return (g >> b) & 1 == 1
 
             in_sight, in_reach, healable = with_any(bit(0)), with_any(bit(1)), with_any(bit(2))
+            mine_r = [in_reach] + [with_any(bit(5 + s_)) for s_ in range(1, 4)]
+            theirs_r = [with_any(bit(9 + s_)) for s_ in range(4)]
+            reaches = jnp.stack([jnp.stack(theirs_r, 2), jnp.stack(mine_r, 2)], 2)  # (N,2,2,4,6)
             low = jnp.stack([bit(3).any(-1), bit(4).any(-1), bit(5).any(-1)], -1)  # (N, 2, 3)
             mine = (frac[:, None] < thresholds[None, :])[:, None, :]  # (N, 1, 3)
             dying = jnp.concatenate([mine, low], axis=1)  # (N, self/ally/enemy, 3)
@@ -395,7 +410,7 @@ def battle_function(n: int, steps: int, stop_after: str = "", geometry: str = "n
             goto_ok = own_tset[:, :, None] & (
                 tdist[:, :, None] > margins[None, None, :] * sight[:, None, None] + 1e-3)
             table = jnp.concatenate([
-                jnp.ones((N, 1), bool), in_sight.reshape(N, 12), in_reach.reshape(N, 12),
+                jnp.ones((N, 1), bool), in_sight.reshape(N, 12), reaches.reshape(N, 96),
                 dying.reshape(N, 9), type_onehot, own_tset,
                 (ready & (attack > 0))[:, None] & in_reach[:, 1],
                 (ready & (heal_amt > 0))[:, None] & healable[:, 0],

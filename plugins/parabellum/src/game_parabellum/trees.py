@@ -31,7 +31,12 @@ position of the side, ``t0`` .. ``t4``, the reference's slots A .. E):
 ``A(set_target <name> <crit> <who> <type>)``        mark the position of the ``<crit>`` ``<who>``
                                                     of ``<type>`` in sight as ``<name>``
 ``C(in_sight <who> <type>)``                        an ally / enemy of ``<type>`` is in sight
-``C(in_reach <who> <type>)``                        ... within this unit's attack range
+``C(in_reach <who> <src> <s> <type>)``              ... ``them_from_me``: within my range
+                                                    + ``s`` (0-3) steps of my speed;
+                                                    ``me_from_them``: I am within its range
+                                                    + ``s`` steps of its speed; the short
+                                                    form ``C(in_reach <who> <type>)`` is
+                                                    ``them_from_me 0`` (and prints so)
 ``C(is_dying self|ally|enemy 25|50|75)``            my health, or an ally's / enemy's in sight,
                                                     is below that % of its maximum
 ``C(is_type <unit type>)``                          I am of that type
@@ -62,6 +67,10 @@ TARGETS = ("t0", "t1", "t2", "t3", "t4")  # the reference's slots A..E
 MARGINS = ("0", "25", "50", "100")
 THRESHOLDS = ("25", "50", "75")
 DIRECTIONS = ("toward", "away")
+#: ``in_reach``'s source: ``them_from_me`` = within my range (+ steps x my speed),
+#: ``me_from_them`` = I am within theirs (+ steps x their speed), as the reference's
+SOURCES = ("me_from_them", "them_from_me")
+STEPS = ("0", "1", "2", "3")
 
 #: each action's qualifiers, in the order they are written
 ACTIONS: dict[str, tuple[tuple[str, ...], ...]] = {
@@ -75,7 +84,7 @@ ACTIONS: dict[str, tuple[tuple[str, ...], ...]] = {
 #: each condition's qualifiers
 CONDITIONS: dict[str, tuple[tuple[str, ...], ...]] = {
     "in_sight": (WHO, TYPES_ANY),
-    "in_reach": (WHO, TYPES_ANY),
+    "in_reach": (WHO, SOURCES, STEPS, TYPES_ANY),
     "is_dying": (("self", "ally", "enemy"), THRESHOLDS),
     "is_type": (UNIT_TYPES,),
     "is_set_target": (TARGETS,),
@@ -155,6 +164,8 @@ def _parse_node(tokens, i) -> tuple[Tree, int]:
             words.append(tokens[i][1])
             i += 1
         i = _expect(tokens, i, ")")
+        if kind == "C" and len(words) == 3 and words[0] == "in_reach":
+            words = [words[0], words[1], "them_from_me", "0", words[2]]  # the short form
         node: Tree = (kind, tuple(words))
         reason = _leaf_reason(node)
         if reason:
@@ -191,6 +202,8 @@ def unparse(tree: Tree) -> str:
             parts.append(")")
             stack.extend(reversed(parts))
         else:
+            if body[0] == "in_reach" and body[2:4] == ("them_from_me", "0"):
+                body = (body[0], body[1], body[4])  # the short form
             out.append(f"{kind}({' '.join(body)})")
     return "".join(out)
 
