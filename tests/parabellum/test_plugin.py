@@ -32,7 +32,8 @@ def test_the_domain_and_its_components_are_registered(parabellum):
         parabellum.names("descriptors"))
     config = resolve("parabellum")
     assert config.components["descriptor"] == "parabellum-handcrafted"
-    assert config.domain == {"init_depth": 3, "steps": 100, "units": 32, "probes": 4,
+    assert config.domain == {"init_depth": 3, "init_shape": "reference", "steps": 100,
+                             "units": 32, "probes": 4,
                              "batch": 16, "geometry": "reference", "fitness": "reference",
                              "frame_size": 224, "dot": 2}
 

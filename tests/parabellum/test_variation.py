@@ -107,3 +107,33 @@ def test_random_trees_have_bounded_depth():
     for d in (0, 1, 3):
         assert max(depth(T.random_tree(rng, d)) for _ in range(200)) <= d
     assert T.random_tree(rng, 0)[0] == "A"
+
+
+def test_reference_random_trees_have_the_references_shape():
+    rng = np.random.default_rng(5)
+    trees = [T.random_tree_reference(rng, 3) for _ in range(2000)]
+
+    def depth(node):
+        return 0 if node[0] in "AC" else 1 + max(depth(c) for c in node[1])
+
+    assert max(depth(t) for t in trees) <= 3
+    # the root's depth is uniform in 0..3: a lone leaf a quarter of the time (cleaning can
+    # only add to it, when all children are equal)
+    lone = np.mean([t[0] in "AC" for t in trees])
+    assert 0.24 < lone < 0.30
+    for t in trees:
+        for _, node in T.walk(t):
+            if node[0] in "SF":
+                assert 2 <= len(node[1]) <= 3 and len(set(node[1])) == len(node[1])
+    leaves = [leaf for t in trees for leaf in T.leaves(t)]
+    assert 0.45 < np.mean([leaf[0] == "A" for leaf in leaves]) < 0.55
+    assert V.Trees().sample(np.random.default_rng(0), "red") == T.random_tree_reference(
+        np.random.default_rng(0), 3)
+    assert V.Trees(init_shape="ours").sample(np.random.default_rng(0), "red") == T.random_tree(
+        np.random.default_rng(0), 3)
+
+
+def test_clean_removes_duplicate_siblings_and_single_children():
+    a, c = ("A", ("stand",)), ("C", ("is_type", "archer"))
+    assert T.clean(("S", (a, a))) == a
+    assert T.clean(("F", (("S", (c, c)), a, a))) == ("F", (c, a))

@@ -52,7 +52,12 @@ def red_score(fitness_red: float, fitness_blue: float) -> float:
 def register_search_spaces(register):
     """Behaviour trees of at most 100 leaves."""
     register("parabellum", Trees,
-             options={"init_depth": Option(3, min=0, max=10, help="random trees' depth")},
+             options={"init_depth": Option(3, min=0, max=10, help="random trees' depth"),
+                      "init_shape": Option("reference", choices=("reference", "ours"),
+                                           help="reference: depth U{0..max} per level, 2-3 "
+                                                "children, cleaned; ours: 1-4 children, "
+                                                "composites 30 %, a Fallback ends in an "
+                                                "action")},
              help="behaviour trees (Sequence, Fallback, actions, conditions), <= 100 leaves")
 
 

@@ -375,3 +375,38 @@ def random_tree(rng: np.random.Generator, max_depth: int = 3, max_children: int 
     if tree[0] == "F":
         tree = (tree[0], (*tree[1][:-1], random_leaf(rng, "A")))
     return tree
+
+
+#: ``domain.init_shape``: how random trees are drawn (:func:`random_tree_reference`, the
+#: reference code's, or :func:`random_tree`, ours)
+INIT_SHAPES = ("reference", "ours")
+
+
+def random_tree_reference(rng: np.random.Generator, max_depth: int = 3) -> Tree:
+    """A random tree drawn as the reference code draws them (REFERENCE.md 2): at each level a
+    depth ``d`` uniform in ``0..max_depth`` (``max_depth`` at the root, ``d - 1`` below);
+    ``d = 0`` gives a leaf (an action or a condition with probability 1/2 each, then a name,
+    then its qualifiers, each uniform), else a Sequence or Fallback (1/2 each) of 2 or 3 (1/2
+    each) children; then duplicate siblings are removed and a composite left with a single
+    child is replaced by it (the reference's ``clean``). A tree may be a lone condition (the
+    reference's too: its units always stand)."""
+    def node(limit: int) -> Tree:
+        d = int(rng.integers(limit + 1))
+        if d == 0:
+            return random_leaf(rng)
+        kind = COMPOSITES[int(rng.integers(2))]
+        return (kind, tuple(node(d - 1) for _ in range(int(rng.integers(2, 4)))))
+
+    return clean(node(max(0, max_depth)))
+
+
+def clean(tree: Tree) -> Tree:
+    """``tree`` without duplicate siblings (the first of equal children is kept) and with every
+    composite of a single child replaced by that child (bottom-up)."""
+    if tree[0] not in COMPOSITES:
+        return tree
+    kids: list[Tree] = []
+    for child in (clean(c) for c in tree[1]):
+        if child not in kids:
+            kids.append(child)
+    return kids[0] if len(kids) == 1 else (tree[0], tuple(kids))

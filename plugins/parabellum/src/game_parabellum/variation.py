@@ -54,13 +54,21 @@ class Trees(SearchSpace):
     encoding = ENCODING
     phenotype = ENCODING
 
-    def __init__(self, init_depth: int = 3):
+    def __init__(self, init_depth: int = 3, init_shape: str = "reference"):
         if init_depth < 0:
             raise ValueError(f"domain.init_depth must not be negative, got {init_depth}")
+        if init_shape not in T.INIT_SHAPES:
+            raise ValueError(f"domain.init_shape must be one of {', '.join(T.INIT_SHAPES)}, "
+                             f"got {init_shape!r}")
         self.init_depth = init_depth
+        self.init_shape = init_shape
 
     def sample(self, rng: np.random.Generator, side) -> T.Tree:
-        """A random tree of depth at most ``init_depth``."""
+        """A random tree of depth at most ``init_depth``, drawn as ``init_shape`` says
+        (:func:`~game_parabellum.trees.random_tree_reference` or
+        :func:`~game_parabellum.trees.random_tree`)."""
+        if self.init_shape == "reference":
+            return T.random_tree_reference(rng, self.init_depth)
         return T.random_tree(rng, self.init_depth)
 
     def validate(self, genome: Any, side) -> str | None:
