@@ -1,6 +1,6 @@
 """How often random trees meet: the share of random duels that deal any damage, per geometry.
 
-    python benchmarks/parabellum_geometry.py [--duels 200] [--depth 3]
+    python benchmarks/parabellum_geometry.py [--duels 200] [--depth 3] [--shape reference]
 
 Each duel pairs two random trees (the search space's initial trees, ``domain.init_depth``) on
 the full battle (5 x 32 units a side, 100 steps), with the run's fixed duel seed 0; a duel
@@ -25,9 +25,11 @@ def main() -> None:
     ap.add_argument("--duels", type=int, default=200)
     ap.add_argument("--depth", type=int, default=3)
     ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--shape", default="reference", choices=("reference", "ours"),
+                    help="domain.init_shape of the random trees")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
-    space = Trees(init_depth=args.depth)
+    space = Trees(init_depth=args.depth, init_shape=args.shape)
     pairs = [(space.sample(rng, "red"), space.sample(rng, "blue")) for _ in range(args.duels)]
     for geometry in GEOMETRIES:
         ev = Battle(steps=args.steps, batch=16, geometry=geometry)
