@@ -10,7 +10,7 @@ from .hookspecs import hookimpl
 
 @hookimpl(trylast=True)
 def register_archives(register):
-    """The growing (Cluster-Elites-like), CVT (uniform and data-fitted) and single-elite archives."""
+    """The growing (Cluster-Elites-like), CVT (uniform, data-fitted) and single-elite archives."""
     from .archives import CVTArchive, DataCVTArchive, GrowingArchive, SingleArchive
 
     register("growing", GrowingArchive, help="unstructured archive grown as in the paper (Alg. 3)")
