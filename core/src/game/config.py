@@ -23,9 +23,9 @@ import attrs
 
 from .components import check_compatible, frame_timesteps
 from .errors import ConfigError  # noqa: F401 (re-exported)
-from .model import BLUE, RED
 from .options import Option
 from .plugins import PluginError, registry
+from .schedule import schedule
 
 CORE_DEFAULTS: dict[str, Any] = {
     "n_gen": 10,  # generations after the initial random Blue tasks
@@ -392,10 +392,9 @@ def build(config: RunConfig) -> Components:
             f"but its dimension {descriptor.dim} is not even"
         )
     init = config.core["init_tasks"]
-    # the sides whose opponents init_tasks makes: Blue's for generation 0, and Red's for the
-    # one-sided baselines (sides = each-once or blue)
-    init_sides = {"alternate": (BLUE,), "each-once": (BLUE, RED), "red": (BLUE,),
-                  "blue": (RED,)}[config.core["sides"]]
+    # the sides whose opponents init_tasks makes: those of the schedule's opponent generations
+    # (Blue's for generation 0, and Red's for the one-sided baselines)
+    init_sides = [step.side for step in schedule(config) if not step.evolve]
     for side in init_sides if init != "random" else ():
         named = made["search_space"].named_genomes(side)
         if init not in named:
