@@ -42,7 +42,7 @@ import numpy as np
 
 from .components import archive_dim, side_behaviours
 from .model import Side
-from .store import StoreError, blob
+from .store import StoreError, blob, damaged
 
 if TYPE_CHECKING:
     from .coevolution import Context
@@ -143,11 +143,9 @@ class GenerationSearch:
         for seq, (task, _, fitness, size, behaviour) in enumerate(rows):
             if not (0 <= task < n_task and len(behaviour) == self.dim
                     and np.isfinite([fitness, size]).all() and np.isfinite(behaviour).all()):
-                raise StoreError(
-                    f"{store.path}: the store is damaged (checkpointed insert {seq} of generation "
-                    f"{self.generation} does not fit its archive of {n_task} tasks and "
-                    f"{self.dim}-D behaviours); restore it from a copy or run the experiment "
-                    "again")
+                raise damaged(store.path, f"checkpointed insert {seq} of generation "
+                              f"{self.generation} does not fit its archive of {n_task} tasks "
+                              f"and {self.dim}-D behaviours")
         for start in range(0, len(rows), 1024):
             chunk = rows[start : start + 1024]
             status = self.archive.add(

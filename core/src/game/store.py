@@ -133,6 +133,12 @@ def blob(array: np.ndarray) -> bytes:
     return np.ascontiguousarray(array, dtype=np.float32).tobytes()
 
 
+def damaged(where: Any, what: str) -> StoreError:
+    """The one-line error for a damaged store at ``where``: ``what`` is wrong with it."""
+    return StoreError(f"{where}: the store is damaged ({what}); restore it from a copy or run the "
+                      "experiment again")
+
+
 def unblob(data: bytes, where: Any = "the run store") -> np.ndarray:
     """A float32 blob back as a 1-D array; :class:`StoreError` for a blob that is none."""
     if not isinstance(data, bytes | memoryview) or len(data) % 4:
@@ -362,8 +368,7 @@ def _translate(path: Path, exc: sqlite3.Error) -> StoreError:
     elif "unable to open" in low:
         why = f"{path} cannot be read or written ({text}); check the file and its directory"
     else:
-        why = (f"{path}: the store is damaged ({text}); restore it from a copy or run the "
-               "experiment again")
+        return damaged(path, text)
     return StoreError(why)
 
 
@@ -722,12 +727,10 @@ class RunStore:
         try:
             return json.loads(text)
         except (TypeError, ValueError):
-            raise StoreError(f"{self.path}: the store is damaged ({what} is not valid JSON); "
-                             "restore it from a copy or run the experiment again") from None
+            raise self._damaged(f"{what} is not valid JSON") from None
 
     def _damaged(self, what: str) -> StoreError:
-        return StoreError(f"{self.path}: the store is damaged ({what}); restore it from a copy "
-                          "or run the experiment again")
+        return damaged(self.path, what)
 
     def _unblob(self, data: Any) -> np.ndarray:
         return unblob(data, self.path)
