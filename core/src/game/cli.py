@@ -62,6 +62,20 @@ def cli() -> None:
 
 
 @cli.command()
+@click.option("--markdown", is_flag=True, help="Print README.md's table instead.")
+def settings(markdown) -> None:
+    """List the core settings of `game run --set KEY=VALUE`: meaning, default, values."""
+    from .config import settings_rows, settings_table
+
+    if markdown:
+        click.echo(settings_table())
+        return
+    formatter = click.HelpFormatter()
+    formatter.write_dl(settings_rows())
+    click.echo(formatter.getvalue(), nl=False)
+
+
+@cli.command()
 @click.option("--plugin", help="Domain to run (see `game plugins`).")
 @click.option("--descriptor", help="Behaviour descriptor (default: the domain's first); NAME means "
                    "DOMAIN-NAME when the domain registered one.")
@@ -74,9 +88,8 @@ def cli() -> None:
 @click.option("--config", "config_file", type=click.Path(dir_okay=False),
               help="TOML file of settings (same keys as --set).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
-              help="Override a setting, repeatable: n_gen, n_task, n_cell, budget, n_init, "
-                   "bootstrap, fitness, archive, seed, init_tasks, sides, ..., domain.X, "
-                   "descriptor.X.")
+              help="Override a setting, repeatable: a core key (`game settings` lists them "
+                   "with their defaults), domain.X, descriptor.X or components.X.")
 @click.option("--seed", type=int, help="The run's seed.")
 @click.option("--out", type=click.Path(file_okay=False),
               help="Run directory (default runs/PLUGIN-TIMESTAMP).")
@@ -97,6 +110,9 @@ def cli() -> None:
 def run(plugin, descriptor, search_space, variation, renderer, presets, config_file, sets, seed,
         out, executor, workers, scheduler, scheduler_timeout, resume, quiet) -> None:
     """Run GAME on a domain, or resume a run.
+
+    The core settings (--set KEY=VALUE, or KEY = VALUE in a --config file) are listed with
+    their defaults by `game settings`.
 
     SIGINT (Ctrl-C, exit status 130) and SIGTERM (what batch schedulers send, 143) stop the
     run alike: the workers are stopped and the resume command is printed.

@@ -27,30 +27,6 @@ from .options import Option
 from .plugins import PluginError, registry
 from .schedule import schedule
 
-CORE_DEFAULTS: dict[str, Any] = {
-    "n_gen": 10,  # generations after the initial random Blue tasks
-    "n_task": 50,  # tasks (opponents) per generation
-    "n_cell": 20,  # cells per task's archive
-    "budget": 20000,  # new evaluations per generation (bootstrap and tournament excluded)
-    "n_init": 100,  # random candidates while the multi-task archive holds fewer elites
-    "bootstrap": True,  # seed each generation's archives with the previous tournament
-    "fitness": "so",  # so | mo (fitness, then smaller size) | diversity (never on fitness)
-    "archive": "growing",  # a registered archive: growing | cvt | single
-    "seed": 0,  # the run's seed, split per generation and component
-    "eval_seed": -1,  # the seed every duel is played with; -1: derived from seed
-    "batch_size": 64,  # candidates made from the same archive state and evaluated together
-    "checkpoint_every": 1000,  # evaluations between checkpoints inside a generation
-    "store_all": False,  # also store candidates that entered no archive
-    # generation 0's Blue tasks: "random" (n_task sampled genomes) or the name of a list of
-    # genomes the search space provides (SearchSpace.named_genomes), e.g. a starting deck
-    "init_tasks": "random",
-    # which sides evolve, and against what (see game.coevolution.schedule): "alternate" (GAME:
-    # n_gen generations, each against the previous one's tasks); "each-once" (MTMB-ME and ME
-    # baselines: Red, then Blue, each evolved once against opponents made like generation 0's,
-    # with n_gen x budget // 2 evaluations each: the total of the GAME run it is compared
-    # with); "red" or "blue" (that side's half of "each-once" alone)
-    "sides": "alternate",
-}
 FITNESS_MODES = ("so", "mo", "diversity")
 SIDES_MODES = ("alternate", "each-once", "red", "blue")
 COMPONENT_KEYS = ("search_space", "variation", "evaluator", "renderer", "descriptor")
@@ -74,25 +50,79 @@ PRESETS: dict[str, dict[str, Any]] = {
     # n_init above any archive's capacity: the archive never holds n_init elites
     "random": {"n_init": 2**31 - 1},
 }
-#: the values each core key accepts (its default is in CORE_DEFAULTS). Duel seeds are played
+#: The core settings, defined once: each key's default (whose type is the key's type), the
+#: values it accepts and its one line of help, in the paper's words. Validation
+#: (:func:`resolve`), ``game settings`` and README.md's table (:func:`settings_table`, kept
+#: equal by tests/core/test_settings_documented.py) all read this table. Duel seeds are played
 #: as uint32 by some domains (parabellum), so seeds stop at 2**32 - 1.
 CORE_OPTIONS: dict[str, Option] = {
-    "n_gen": Option(10, min=1, max=10**6),
-    "n_task": Option(50, min=1, max=10**6),
-    "n_cell": Option(20, min=1, max=10**6),
-    "budget": Option(20000, min=1, max=10**12),
-    "n_init": Option(100, min=0, max=2**31 - 1),
-    "bootstrap": Option(True),
-    "fitness": Option("so", choices=FITNESS_MODES),
-    "archive": Option("growing"),
-    "seed": Option(0, min=0, max=2**32 - 1),
-    "eval_seed": Option(-1, min=-1, max=2**32 - 1),
-    "batch_size": Option(64, min=1, max=10**6),
-    "checkpoint_every": Option(1000, min=1, max=10**12),
-    "store_all": Option(False),
-    "init_tasks": Option("random"),
-    "sides": Option("alternate", choices=SIDES_MODES),
+    "n_gen": Option(10, min=1, max=10**6, help=(
+        "generations after the initial random Blue tasks (Red evolves in odd ones)")),
+    "n_task": Option(50, min=1, max=10**6, help="tasks (opponents) per generation"),
+    "n_cell": Option(20, min=1, max=10**6, help="cells per task's archive"),
+    "budget": Option(20000, min=1, max=10**12, help=(
+        "new evaluations per generation (bootstrap and tournament not counted)")),
+    "n_init": Option(100, min=0, max=2**31 - 1, help=(
+        "candidates are random while the multi-task archive holds fewer elites")),
+    "bootstrap": Option(True, help=(
+        "seed each generation's archives with the previous tournament's duels")),
+    "fitness": Option("so", choices=FITNESS_MODES, help=(
+        "`so`; `mo` (fitness, then smaller solution size); `diversity` (never replace on "
+        "fitness; the next tasks are the elites closest to the K-means centroids, fitness "
+        "unread)")),
+    # any registered archive is accepted (checked against the registry in resolve)
+    "archive": Option("growing", help=(
+        "a registered archive: `growing` (the paper's), `cvt` (GAME-CVT: fixed uniform "
+        "centroids, one set per run), `cvt-data` (ours: centroids fitted per generation), "
+        "`single` (one elite per task)")),
+    "seed": Option(0, min=0, max=2**32 - 1, help=(
+        "the run's seed, split per generation and component; same seed and settings give the "
+        "same run store content")),
+    "eval_seed": Option(-1, min=-1, max=2**32 - 1, help=(
+        "the seed every duel is played with (-1: the run's seed)")),
+    "batch_size": Option(64, min=1, max=10**6, help=(
+        "candidates made from one archive state and evaluated together (1 = strictly "
+        "sequential)")),
+    "checkpoint_every": Option(1000, min=1, max=10**12, help=(
+        "evaluations between checkpoints inside a generation")),
+    "store_all": Option(False, help=(
+        "also store candidates that entered no archive, and every evaluation")),
+    "init_tasks": Option("random", help=(
+        "generation 0's Blue tasks (and the one-sided baselines' Red opponents): `random` "
+        "(`n_task` random genomes) or a list the domain names (`SearchSpace.named_genomes`; "
+        "hearthbreaker's `starting`: the side's class's starting deck)")),
+    # the generations each mode makes are game.schedule's
+    "sides": Option("alternate", choices=SIDES_MODES, help=(
+        "`alternate` (GAME: each generation against the previous one's tasks); `each-once` "
+        "(the MTMB-ME and ME baselines): generation 0 holds "
+        "random (`init_tasks`) Blue opponents, 1 evolves Red against them, 2 holds Red "
+        "opponents made the same way, 3 evolves Blue against them, each with "
+        "`n_gen × budget // 2` evaluations (rounded down: the GAME run's total), no bootstrap; "
+        "`red` / `blue`: one of those halves alone")),
 }
+#: each core key's default (read from :data:`CORE_OPTIONS`)
+CORE_DEFAULTS: dict[str, Any] = {key: option.default for key, option in CORE_OPTIONS.items()}
+
+
+def settings_rows() -> list[tuple[str, str]]:
+    """``(key, text)`` per core setting for the terminal (``game settings``): the help, then
+    ``[default: 10; int, 1 to 1000000]`` as click shows an option's default."""
+    return [(key, f"{option.help.replace('`', '')}  "
+                  f"[default: {option.default_text}; {option.accepts}]")
+            for key, option in CORE_OPTIONS.items()]
+
+
+def settings_table() -> str:
+    """README.md's table of the core settings, in Markdown, rendered from :data:`CORE_OPTIONS`
+    (``game settings --markdown`` prints it; a test keeps the README equal to it)."""
+    lines = ["| key | default | accepts | meaning |", "|---|---|---|---|"]
+    for key, option in CORE_OPTIONS.items():
+        default = option.default_text
+        if isinstance(option.default, str):
+            default = f"`{default}`"
+        cells = (f"`{key}`", default, option.accepts, option.help)
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)
 
 
 

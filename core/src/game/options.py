@@ -58,6 +58,31 @@ class Option:
         if self.choices is not None and self.default not in self.choices:
             raise ValueError(f"option default {self.default!r} is not one of its choices")
 
+    @property
+    def default_text(self) -> str:
+        """The default as a user writes it in ``--set`` or TOML: ``true``, ``20000``, ``so``."""
+        return _literal(self.default)
+
+    @property
+    def accepts(self) -> str:
+        """The values accepted, in words: ``int, 1 to 1000000``, ``one of so, mo``, ``bool``.
+
+        The type is the default's (an int is accepted for a float); what ``help`` says beyond
+        this (a registered name, say) is checked elsewhere.
+        """
+        if self.choices is not None:
+            return "one of " + ", ".join(_literal(c) for c in self.choices)
+        kind = type(self.default).__name__
+        if self.min is not None and self.max is not None:
+            kind += f", {_show(self.min)} to {_show(self.max)}"
+        elif self.min is not None:
+            kind += f", at least {_show(self.min)}"
+        elif self.max is not None:
+            kind += f", at most {_show(self.max)}"
+        if isinstance(self.default, float) and not self.finite:
+            kind += ", nan and inf too"
+        return kind
+
     def check(self, key: str, value: Any) -> None:
         """Raise :class:`~game.errors.ConfigError` (one line) when ``value`` is not accepted.
 
@@ -84,6 +109,13 @@ class Option:
 def _show(bound: float) -> str:
     """``0.0`` as ``0``, ``1.5`` as ``1.5``: bounds read as the user would write them."""
     return str(int(bound)) if float(bound).is_integer() else str(bound)
+
+
+def _literal(value: Any) -> str:
+    """A value as the user writes it in ``--set`` or TOML: ``true``, ``3``, ``so``."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)
 
 
 def as_option(value: Any) -> Option:
