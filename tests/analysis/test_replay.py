@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 from game import plugins
 from game.analysis.replay import Replayer, ReplayError, render_duel, upscale, write_video
-from game.analysis.report_cli import replay
+from game.cli import cli
 from game.store import RunStore
 from game.testing import make_run as run_blotto
 
@@ -161,7 +161,7 @@ def test_out_of_range_steps_are_refused(store):
 
 
 def invoke(*args):
-    return CliRunner().invoke(replay, [str(a) for a in args])
+    return CliRunner().invoke(cli, ["replay", *(str(a) for a in args)])
 
 
 def one_error_line(result, *fragments):

@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 from game import plugins
 from game.analysis.report import build_report
-from game.analysis.report_cli import report
+from game.cli import cli
 from game.store import RunStore
 from game.testing import make_run as run_blotto
 from PIL import Image
@@ -247,7 +247,7 @@ def test_fewer_videos_leave_no_stale_ones(runs, tmp_path):
 
 def test_command_writes_the_page_where_asked(runs, tmp_path):
     out = tmp_path / "site" / "seed0.html"
-    result = CliRunner().invoke(report, [str(runs / "seed0"), "--out", str(out), "--quiet"])
+    result = CliRunner().invoke(cli, ["report", str(runs / "seed0"), "--out", str(out), "--quiet"])
     assert result.exit_code == 0, result.output
     assert result.output.strip() == f"report written: {out}"
     check_links(out)
@@ -262,7 +262,7 @@ def test_command_errors_are_one_line(runs, tmp_path):
         ([str(runs / "seed0"), "--out", str(blocker)], "is a file that is not .html"),
     ]
     for args, fragment in cases:
-        result = CliRunner().invoke(report, [*args, "--quiet"])
+        result = CliRunner().invoke(cli, ["report", *args, "--quiet"])
         assert result.exit_code == 2, result.output
         lines = result.output.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("Error: ") and fragment in lines[0]

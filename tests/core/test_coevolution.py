@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from game import hookimpl, plugins
 from game.archives import Elites
-from game.coevolution import Game, Reporter, select_tasks, side_of
+from game.coevolution import Game, select_tasks, side_of
+from game.evaluation import Reporter
 from game.config import PRESETS, resolve
 from game.model import Outcome
 from game.store import RunStore
@@ -257,7 +258,7 @@ def test_a_short_task_set_is_written_to_the_run_log(tmp_path):
 
 
 def test_a_generation_without_elites_stops_the_run_with_a_clear_error(tmp_path):
-    from game.coevolution import RunError
+    from game.errors import RunError
 
     class AllInvalid(__import__("game_blotto").Duel):
         def evaluate(self, matchups):

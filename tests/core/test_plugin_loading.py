@@ -87,7 +87,9 @@ def test_a_hook_that_raises_is_skipped_and_takes_back_what_it_registered(tmp_pat
     fake_distribution(tmp_path, monkeypatch, "game_broken_hooks", BAD_HOOKS)
     result = CliRunner().invoke(cli, ["plugins"])
     assert result.exit_code == 0, result.output
-    line = warning_line(result.stderr)
+    lines = result.stderr.strip().splitlines()  # one warning per broken hook: archives, commands
+    assert len(lines) == 2 and all(x.startswith("Warning: ") for x in lines), result.stderr
+    line = next(x for x in lines if "register_archives" in x)
     assert ("plugin 'broken' (game-broken 0.1) failed in its register_archives hook "
             "(RuntimeError: the plugin's hook is broken); skipped it") in line
     assert "pip uninstall game-broken" in line

@@ -5,14 +5,18 @@ Every hook here is ``trylast``, so a user's plugin that registers the same name 
 
 from __future__ import annotations
 
+from .analysis.commands import analyze, compare, lineage
+from .analysis.report_cli import replay, report
+from .archives import CVTArchive, DataCVTArchive, GrowingArchive, SingleArchive
+from .descriptors import FeaturesDescriptor, PixelsDescriptor
+from .executors import ProcessExecutor, SerialExecutor
 from .hookspecs import hookimpl
+from .options import Option
 
 
 @hookimpl(trylast=True)
 def register_archives(register):
     """The growing (Cluster-Elites-like), CVT (uniform, data-fitted) and single-elite archives."""
-    from .archives import CVTArchive, DataCVTArchive, GrowingArchive, SingleArchive
-
     register("growing", GrowingArchive, help="unstructured archive grown as in the paper (Alg. 3)")
     register("cvt", CVTArchive,
              help="fixed centroids, one set per run: k-means over uniform points of [0, 1)^dim "
@@ -25,8 +29,6 @@ def register_archives(register):
 @hookimpl(trylast=True)
 def register_executors(register):
     """The serial and process-pool executors."""
-    from .executors import ProcessExecutor, SerialExecutor
-
     register("serial", SerialExecutor, help="evaluate in this process (tests, debugging)")
     register("process", ProcessExecutor, help="a pool of worker processes, one BLAS thread each")
     register("dask", _dask_executor, help="a Dask cluster: a new LocalCluster, or --scheduler")
@@ -42,9 +44,6 @@ def _dask_executor(**kwargs):
 @hookimpl(trylast=True)
 def register_descriptors(register):
     """Generic descriptors that work with any domain."""
-    from .descriptors import FeaturesDescriptor, PixelsDescriptor
-    from .options import Option
-
     register(
         "features",
         FeaturesDescriptor,
@@ -62,3 +61,10 @@ def register_descriptors(register):
                  "metric": Option("cosine", choices=("euclidean", "cosine"))},
         help="average-pooled frames from the domain's renderer, concatenated",
     )
+
+
+@hookimpl(trylast=True)
+def register_commands(cli):
+    """The analysis commands: analyze, compare, lineage, replay, report."""
+    for command in (analyze, compare, lineage, replay, report):
+        cli.add_command(command)

@@ -1,7 +1,10 @@
 """The ``game`` command line (click): run, resume, plugins, show, and plugins' own commands.
 
 Every error a user can cause ends in one ``Error: ...`` line and exit code 2, before anything
-is written.
+is written. The analysis commands (analyze, compare, lineage, replay, report) come from the
+built-in plugin's ``register_commands`` hook (:mod:`game.builtins`), as any plugin's commands
+do: the group asks every plugin for its commands the first time it looks one up, so nothing
+below the command line imports it.
 """
 
 from __future__ import annotations
@@ -9,18 +12,25 @@ from __future__ import annotations
 import json
 import os
 import signal
-import sys
+import sqlite3
+import threading
 import time
 from pathlib import Path
 from typing import Any
 
 import click
 
-from . import __version__
+from ._version import __version__
+from .cliutil import json_text
+from .coevolution import Game
 from .config import KIND, RunConfig, build, load_file, parse_sets, resolve
-from .errors import GameError, PluginError, StoreError, one_line
+from .errors import EvaluatorError, ExecutorLost, GameError, PluginError, RunError, one_line
+from .evaluation import make_executor
 from .plugins import call_hook, plugin_manager, registry
+from .progress import RichReporter
+from .schedule import last_generation
 from .store import FILENAME, RunStore
+from .summary import print_summary, summarise
 
 #: the errors a user can cause: each ends in one ``Error:`` line (see :mod:`game.errors`)
 USER_ERRORS = (GameError,)
@@ -35,11 +45,37 @@ def fail(message: str) -> None:
 class GameGroup(click.Group):
     """The ``game`` group: a :class:`~game.errors.GameError` raised by any command (a
     plugin's included) ends in one ``Error:`` line and its exit code, and so do an
-    ``sqlite3.Error`` or ``OSError`` that no command turned into a better message."""
+    ``sqlite3.Error`` or ``OSError`` that no command turned into a better message.
+
+    Its subcommands are its own (run, plugins, show) and those every plugin adds through
+    ``register_commands``, asked for once per plugin manager, when a command is first looked
+    up or listed."""
+
+    _commands_for: Any = None  # the plugin manager whose commands were added
+
+    def _add_plugin_commands(self, ctx: click.Context) -> None:
+        try:
+            pm = plugin_manager()
+            if self._commands_for is not pm:
+                self._commands_for = pm
+                # each plugin's commands on their own: one that raises is skipped with a
+                # warning (an error under GAME_STRICT_PLUGINS)
+                call_hook(pm, "register_commands", cli=self)
+        except PluginError as exc:
+            click.echo(f"Error: {one_line(exc)}", err=True)
+            ctx.exit(exc.exit_code)
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        """A subcommand, plugins' included."""
+        self._add_plugin_commands(ctx)
+        return super().get_command(ctx, cmd_name)
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        """The subcommands' names, plugins' included."""
+        self._add_plugin_commands(ctx)
+        return super().list_commands(ctx)
 
     def invoke(self, ctx: click.Context) -> Any:
-        import sqlite3
-
         try:
             return super().invoke(ctx)
         except GameError as exc:
@@ -117,10 +153,6 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
     SIGINT (Ctrl-C, exit status 130) and SIGTERM (what batch schedulers send, 143) stop the
     run alike: the workers are stopped and the resume command is printed.
     """
-    from .coevolution import Game, RunError, make_executor
-    from .errors import EvaluatorError
-    from .executors import ExecutorLost
-
     options: dict[str, Any] = {"scheduler": scheduler} if scheduler else {}
     if scheduler_timeout is not None:
         options["timeout"] = scheduler_timeout
@@ -234,8 +266,6 @@ def _terminate(signum: int, frame: Any) -> None:
 
 def _on_sigterm(handler: Any) -> Any:
     """Install ``handler`` for SIGTERM (main thread only); the previous handler."""
-    import threading
-
     if handler is None or threading.current_thread() is not threading.main_thread():
         return None
     return signal.signal(signal.SIGTERM, handler)
@@ -254,23 +284,25 @@ def _versions(config: RunConfig) -> dict[str, str]:
     return versions
 
 
-def _rich_reporter(config: RunConfig):
-    from .progress import RichReporter
-    from .schedule import last_generation
-
+def _rich_reporter(config: RunConfig) -> RichReporter:
     return RichReporter(last_generation(config))
 
 
 @cli.command()
 def plugins() -> None:
-    """List the installed plugins and their components, as JSON."""
+    """List the installed plugins and their components, as JSON.
+
+    Where two plugins register a component of the same kind and name, the one used lists it
+    under ``shadows`` (kind -> name -> the plugin it hides), the other under ``shadowed``
+    (kind -> name -> the plugin that hides it).
+    """
     try:
         reg = registry()
     except PluginError as exc:
         fail(str(exc))
     data = [
         {"name": p.name, "distribution": p.distribution, "version": p.version,
-         "components": p.components}
+         "components": p.components, "shadows": p.shadows, "shadowed": p.shadowed}
         for p in reg.plugins
     ]
     click.echo(json.dumps(data, indent=2))
@@ -281,52 +313,17 @@ def plugins() -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 def show(directory, as_json) -> None:
     """Summarise a run: per generation its side, tasks, fitness, evaluations."""
-    from .summary import summarise
-
-    try:
-        store = RunStore.open(directory, mode="read")
-    except StoreError as exc:
-        fail(str(exc))
+    store = RunStore.open(directory, mode="read")
     try:
         summary = summarise(store)
     finally:
         store.close()
     if as_json:
-        from .cliutil import json_text
-
         click.echo(json_text(summary))
         return
-    from .summary import print_summary
-
     print_summary(summary)
-
-
-def _add_analysis_commands() -> None:
-    from .analysis.commands import analyze, compare, lineage
-
-    for command in (analyze, lineage, compare):
-        cli.add_command(command)
-    try:
-        from .analysis.report_cli import replay, report
-    except ImportError:  # written separately; absent in a partial install
-        return
-    cli.add_command(replay)
-    cli.add_command(report)
-
-
-_add_analysis_commands()
-_commands_added = False
 
 
 def main() -> None:
     """Entry point of the ``game`` console script."""
-    global _commands_added
-    if not _commands_added:
-        try:
-            # each plugin's commands on their own: one that raises is skipped with a warning
-            call_hook(plugin_manager(), "register_commands", cli=cli)
-        except PluginError as exc:
-            click.echo(f"Error: {exc}", err=True)
-            sys.exit(2)
-        _commands_added = True
     cli()

@@ -17,6 +17,10 @@ import math
 from typing import Any
 
 import click
+import numpy as np
+
+from .errors import PluginError, one_line
+from .plugins import registry
 
 #: the largest id or seed an option takes (a signed 64-bit integer, as the run store keeps it)
 MAX_INT = 2**63 - 1
@@ -35,10 +39,6 @@ def finite(data: Any) -> Any:
         return data
     if isinstance(data, float):
         return data if math.isfinite(data) else None
-    try:  # numpy scalars and arrays, without importing numpy here
-        import numpy as np
-    except ImportError:  # pragma: no cover - numpy is a dependency of the core
-        return data
     if isinstance(data, np.ndarray):
         return finite(data.tolist())
     if isinstance(data, np.generic):
@@ -54,9 +54,6 @@ def json_text(data: Any, indent: int | None = 2) -> str:
 def known_executor(ctx: click.Context, param: click.Parameter, value: str) -> str:
     """A click callback for ``--executor``: a name no loaded plugin registered is refused
     with one line, before anything is opened or played."""
-    from .errors import PluginError, one_line
-    from .plugins import registry
-
     try:
         registry().get("executors", value)
     except PluginError as exc:

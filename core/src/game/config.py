@@ -23,6 +23,7 @@ import attrs
 
 from .components import check_compatible, frame_timesteps
 from .errors import ConfigError  # noqa: F401 (re-exported)
+from .model import MAX_STORED_FEATURE
 from .options import Option
 from .plugins import PluginError, registry
 from .schedule import schedule
@@ -478,8 +479,6 @@ def estimate_memory(config: RunConfig, comps: Components) -> dict[str, int]:
     trajectories (``Evaluator.outcome_bytes``) and frames (uint8, and a float32 copy for the
     descriptor); ``tournament``: the previous tournament's duels, read whole for the bootstrap.
     """
-    from .coevolution import MAX_STORED_FEATURE
-
     t, n, d = config.n_task, config.n_cell, int(comps.descriptor.dim)
     elites = t * n * (4 * d + 32)
     if config.archive == "single":

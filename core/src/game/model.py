@@ -19,6 +19,10 @@ RED: Side = "red"
 BLUE: Side = "blue"
 SIDES: tuple[Side, Side] = (RED, BLUE)
 
+#: Features longer than this (numbers per feature) are not stored with tournament duels
+#: (:func:`game.evaluation.features_json`); the memory estimate counts them up to it.
+MAX_STORED_FEATURE = 256
+
 
 def other(side: Side) -> Side:
     """The opposing side."""

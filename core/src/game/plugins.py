@@ -6,7 +6,8 @@ restricts loading to those distributions (or entry-point names); an empty value 
 The built-in components (archives, executors, generic descriptors) are an ordinary default
 plugin, :mod:`game.builtins`, whose hooks are ``trylast``: when two plugins register a
 component of the same kind and name, the first registration wins, so a user's plugin
-overrides a built-in.
+overrides a built-in; the registry remembers each such shadowing (:class:`Shadowing`) and
+``game plugins`` lists it.
 
 The ``register`` callable each hook receives:
 
@@ -25,6 +26,14 @@ The ``register`` callable each hook receives:
   domain (every key must be declared by one of its components); ``config`` the core settings
   it recommends (e.g. a smaller budget), ``presets`` named configurations such as the
   paper's settings.
+
+A registration that breaks these rules (a bad name, a factory that cannot be called, an
+argument ``register`` does not take or a required one missing, the same name twice from one
+plugin, bad ``options``) stops that hook as any exception does: what the hook registered is
+taken back, and one line names the plugin, its distribution and the bad argument, e.g.
+``plugin 'foo' (game-foo 0.1) registered evaluator 'x' with an unknown argument 'phenotyp'
+(allowed: factory, options, help)``: a warning (the hook is skipped), an error under
+``GAME_STRICT_PLUGINS``.
 """
 
 from __future__ import annotations
@@ -40,7 +49,8 @@ from typing import Any
 import attrs
 import pluggy
 
-from . import __version__, hookspecs
+from . import hookspecs
+from ._version import __version__
 from .errors import PluginError, UnknownComponent, one_line  # noqa: F401 (re-exported)
 from .options import Option, specs_of
 
@@ -67,6 +77,23 @@ SINGULAR = {
     "executors": "executor",
     "domains": "plugin",
 }
+
+#: what ``register`` takes after the name, per kind, in positional order (see the docstring)
+ARGUMENTS: dict[str, tuple[str, ...]] = {
+    **{kind: ("factory", "options", "help") for kind in COMPONENT_KINDS},
+    "archives": ("factory", "help"),
+    "executors": ("factory", "help"),
+    "domains": ("search_space", "variation", "evaluator", "renderer", "descriptors", "options",
+                "config", "presets", "help", "score"),
+}
+_REQUIRED = {kind: ("factory",) for kind in COMPONENT_KINDS}
+_REQUIRED["domains"] = ("search_space", "variation", "evaluator")
+#: a component name: what ``--set archive=NAME``, ``--descriptor NAME`` and comma lists can hold
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]*")
+
+
+class _RegistrationError(PluginError):
+    """A ``register`` call that breaks the rules; its message names the plugin already."""
 
 
 
@@ -115,13 +142,31 @@ class Domain:
 
 
 @attrs.frozen
+class Shadowing:
+    """Two plugins registered a component of the same kind and name: ``plugin``'s is used,
+    ``shadowed``'s is not (the first registration wins; built-ins come last)."""
+
+    kind: str
+    name: str
+    plugin: str
+    shadowed: str
+
+
+@attrs.frozen
 class PluginInfo:
-    """What ``game plugins`` prints for one plugin."""
+    """What ``game plugins`` prints for one plugin.
+
+    ``components``: kind -> the names it registered that are used; ``shadows``: kind -> name
+    -> the plugin whose component of that name this one's hides; ``shadowed``: kind -> name ->
+    the plugin whose component hides this one's (that name is then not in ``components``).
+    """
 
     name: str
     distribution: str
     version: str
     components: Mapping[str, list[str]]
+    shadows: Mapping[str, Mapping[str, str]] = attrs.field(factory=dict)
+    shadowed: Mapping[str, Mapping[str, str]] = attrs.field(factory=dict)
 
 
 def _normalise(name: str) -> str:
@@ -143,9 +188,10 @@ def strict_plugins() -> bool:
     return os.environ.get(STRICT_ENV, "").strip().lower() not in ("", "0", "false", "no", "off")
 
 
-def _broken(what: str, dist: str | None, others: list[str]) -> None:
+def _broken(what: str, dist: str | None, others: list[str], skipped: str = "it") -> None:
     """A plugin that cannot be used: under ``GAME_STRICT_PLUGINS`` a :class:`PluginError`,
-    else one warning line on stderr (once per message) and the plugin is skipped."""
+    else one warning line on stderr (once per message) and the plugin (or what ``skipped``
+    names) is skipped."""
     if strict_plugins():
         raise PluginError(f"{what} (GAME_STRICT_PLUGINS is set)")
     if what in _warned:
@@ -155,7 +201,7 @@ def _broken(what: str, dist: str | None, others: list[str]) -> None:
     how = (f"remove it with `pip uninstall {dist}`, or load only the others with "
            f"GAME_LOAD_PLUGINS={keep!r}" if dist else
            f"load only the plugins you need with GAME_LOAD_PLUGINS={keep!r}")
-    sys.stderr.write(f"Warning: {what}; skipped it: {how} "
+    sys.stderr.write(f"Warning: {what}; skipped {skipped}: {how} "
                      f"({STRICT_ENV}=1 makes this an error)\n")
     sys.stderr.flush()
 
@@ -238,12 +284,21 @@ def call_hook(pm: pluggy.PluginManager, hook: str, **kwargs: Any) -> None:
             _hook_failed(impl.plugin_name, hook, exc)
 
 
-def _hook_failed(plugin_name: str, hook: str, exc: BaseException) -> None:
+def _plugin_label(plugin_name: str) -> str:
+    """How a one-line message names a plugin: ``plugin 'foo' (game-foo 0.1)``."""
     dist, version = _dists.get(plugin_name, (plugin_name, ""))
-    label = f"{dist} {version}".strip()
+    return f"plugin {plugin_name!r} ({f'{dist} {version}'.strip()})"
+
+
+def _hook_failed(plugin_name: str, hook: str, exc: BaseException) -> None:
+    dist = _dists.get(plugin_name, (plugin_name, ""))[0]
     others = sorted({d for n, (d, _) in _dists.items() if d not in (dist, "game-core")})
-    _broken(f"plugin {plugin_name!r} ({label}) failed in its {hook} hook ({_reason(exc)})",
-            None if dist == "game-core" or plugin_name not in _dists else dist, others)
+    uninstall = None if dist == "game-core" or plugin_name not in _dists else dist
+    if isinstance(exc, _RegistrationError):  # its message names the plugin and the argument
+        _broken(one_line(exc), uninstall, others, skipped=f"its {hook} hook")
+        return
+    _broken(f"{_plugin_label(plugin_name)} failed in its {hook} hook ({_reason(exc)})",
+            uninstall, others)
 
 
 def register_plugin(plugin: object, name: str, distribution: str = "", version: str = "") -> None:
@@ -277,11 +332,15 @@ def reset() -> None:
 
 
 class Registry:
-    """Every component of every loaded plugin, by kind and name."""
+    """Every component of every loaded plugin, by kind and name.
+
+    ``shadowings``: every component hidden by another plugin's of the same kind and name.
+    """
 
     def __init__(self, pm: pluggy.PluginManager):
         self.components: dict[str, dict[str, Any]] = {kind: {} for kind in KINDS}
         self.plugins: list[PluginInfo] = []
+        self.shadowings: list[Shadowing] = []
         by_plugin: dict[str, dict[str, list[str]]] = {}
         for kind in KINDS:
             caller = getattr(pm.hook, f"register_{kind}")
@@ -290,6 +349,7 @@ class Registry:
                 plugin_name = impl.plugin_name
                 registered = by_plugin.setdefault(plugin_name, {})
                 before = list(registered.get(kind, ()))
+                n_shadowings = len(self.shadowings)
                 try:
                     impl.function(register=self._registrar(kind, plugin_name, registered))
                 except (Exception, SystemExit) as exc:
@@ -298,25 +358,45 @@ class Registry:
                     for name in registered.get(kind, [])[len(before):]:
                         self.components[kind].pop(name, None)
                     registered[kind] = before
+                    del self.shadowings[n_shadowings:]
                     _hook_failed(plugin_name, f"register_{kind}", exc)
         for plugin_name in pm.list_name_plugin():
             name = plugin_name[0]
             dist, version = _dists.get(name, (name, ""))
             comps = {k: v for k, v in by_plugin.get(name, {}).items() if v}
-            self.plugins.append(PluginInfo(name, dist, version, comps))
+            shadows: dict[str, dict[str, str]] = {}
+            shadowed: dict[str, dict[str, str]] = {}
+            for s in self.shadowings:
+                if s.plugin == name:
+                    shadows.setdefault(s.kind, {})[s.name] = s.shadowed
+                if s.shadowed == name:
+                    shadowed.setdefault(s.kind, {})[s.name] = s.plugin
+            self.plugins.append(PluginInfo(name, dist, version, comps, shadows, shadowed))
         self.plugins.sort(key=lambda p: (p.distribution == "game-core", p.name))
 
     def _registrar(self, kind: str, plugin: str, registered: dict[str, list[str]]):
         table = self.components[kind]
+        noun = "domain" if kind == "domains" else SINGULAR[kind]
 
-        def register(name: str, *args: Any, **kwargs: Any) -> None:
-            if not isinstance(name, str) or not name:
-                raise PluginError(f"plugin {plugin!r} registered a {SINGULAR[kind]} without a name")
+        def register(*args: Any, **kwargs: Any) -> None:
+            name = args[0] if args else kwargs.pop("name", None)
+            if not isinstance(name, str) or not _NAME.fullmatch(name):
+                problem = "without a name" if name is None or name == "" else (
+                    f"with a bad name {_short(name)} (a name is letters, digits, '-' and '_', "
+                    "starting with a letter or a digit)")
+                article = "an" if noun[0] in "aeiou" else "a"
+                raise _RegistrationError(
+                    f"{_plugin_label(plugin)} registered {article} {noun} {problem}")
+            what = f"{_plugin_label(plugin)} registered {noun} {name!r}"
+            given = _bind(what, kind, args[1:], kwargs)
             if kind == "domains":
-                item = Domain(name, plugin, *args, **_tuple_descriptors(kwargs))
+                item = _domain(what, name, plugin, given)
             else:
-                item = _component(kind, name, plugin, *args, **kwargs)
+                item = _component(what, kind, name, plugin, given)
             if name in table:  # the first registration wins: user plugins before built-ins
+                if table[name].plugin == plugin:
+                    raise _RegistrationError(f"{what} twice")
+                self.shadowings.append(Shadowing(kind, name, table[name].plugin, plugin))
                 return
             table[name] = item
             registered.setdefault(kind, []).append(name)
@@ -347,36 +427,90 @@ class Registry:
             ) from None
 
 
-def _tuple_descriptors(kwargs: dict[str, Any]) -> dict[str, Any]:
-    kwargs = dict(kwargs)
-    kwargs["descriptors"] = tuple(kwargs.get("descriptors", ()))
-    kwargs.setdefault("renderer", None)
-    for key in ("options", "config", "presets"):
-        if kwargs.get(key) is None:
-            kwargs[key] = {}
-    return kwargs
+def _short(value: Any) -> str:
+    """A value as a one-line message shows it: its repr, folded and cut at 60 characters."""
+    text = " ".join(repr(value).split())
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _component(
-    kind: str,
-    name: str,
-    plugin: str,
-    factory: Callable[..., Any],
-    options: Mapping[str, Any] | None = None,
-    help: str = "",
-) -> Component:
+def _bind(what: str, kind: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The arguments of one ``register`` call after the name, by name (see :data:`ARGUMENTS`)."""
+    allowed = ARGUMENTS[kind]
+    if len(args) > len(allowed):
+        raise _RegistrationError(
+            f"{what} with {len(args)} positional arguments after the name (register takes "
+            f"at most {len(allowed)}: {', '.join(allowed)})")
+    given = dict(zip(allowed, args, strict=False))
+    for key, value in kwargs.items():
+        if key not in allowed:
+            raise _RegistrationError(
+                f"{what} with an unknown argument {key!r} (allowed: {', '.join(allowed)})")
+        if key in given:
+            raise _RegistrationError(f"{what} with the argument {key!r} given twice")
+        given[key] = value
+    for key in _REQUIRED[kind]:
+        if key not in given:
+            raise _RegistrationError(f"{what} without the argument {key!r}")
+    help_ = given.get("help", "")
+    if not isinstance(help_, str):
+        raise _RegistrationError(f"{what} with a help that is not a string: {_short(help_)}")
+    return given
+
+
+def _mapping(what: str, key: str, value: Any) -> Mapping[str, Any]:
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping) or not all(isinstance(k, str) for k in value):
+        raise _RegistrationError(
+            f"{what} with {key}= that is not a mapping of names: {_short(value)}")
+    return value
+
+
+def _domain(what: str, name: str, plugin: str, given: dict[str, Any]) -> Domain:
+    for key in ("search_space", "variation", "evaluator", "renderer"):
+        value = given.get(key)
+        if not (value is None and key == "renderer") and (
+                not isinstance(value, str) or not value):
+            raise _RegistrationError(
+                f"{what} with {key}= that is not a component name: {_short(value)}")
+    descriptors = given.get("descriptors", ())
+    if isinstance(descriptors, str) or not isinstance(descriptors, list | tuple) or not all(
+            isinstance(d, str) and d for d in descriptors):
+        raise _RegistrationError(
+            f"{what} with descriptors= that is not a list of descriptor names: "
+            f"{_short(descriptors)}")
+    presets = _mapping(what, "presets", given.get("presets"))
+    for preset, settings in presets.items():
+        _mapping(what, f"presets[{preset!r}]", settings)
+    score = given.get("score")
+    if score is not None and not callable(score):
+        raise _RegistrationError(f"{what} with a score that is not callable: {_short(score)}")
+    return Domain(
+        name, plugin, given["search_space"], given["variation"], given["evaluator"],
+        given.get("renderer"), tuple(descriptors),
+        _mapping(what, "options", given.get("options")),
+        _mapping(what, "config", given.get("config")), presets, given.get("help", ""), score)
+
+
+def _component(what: str, kind: str, name: str, plugin: str, given: dict[str, Any]) -> Component:
+    factory = given["factory"]
     if not callable(factory):
-        raise PluginError(
-            f"plugin {plugin!r} registered {SINGULAR[kind]} {name!r} without a factory"
-        )
-    try:
-        specs = specs_of(options)
-    except (TypeError, ValueError) as exc:
-        raise PluginError(
-            f"plugin {plugin!r} registered {SINGULAR[kind]} {name!r} with a bad option: {exc}"
-        ) from None
+        raise _RegistrationError(
+            f"{what} with a factory that is not callable: {_short(factory)}")
+    options = _mapping(what, "options", given.get("options"))
+    specs = {}
+    for key, value in options.items():
+        if not key.isidentifier():
+            raise _RegistrationError(
+                f"{what} with a bad option name {key!r} (the factory receives each option as "
+                "a keyword argument: a Python identifier)")
+        try:
+            specs[key] = specs_of({key: value})[key]
+        except (TypeError, ValueError) as exc:
+            raise _RegistrationError(f"{what} with a bad option {key!r}: {one_line(exc)}") \
+                from None
     defaults = {key: spec.default for key, spec in specs.items()}
-    return Component(kind, name, plugin, factory, defaults, help, specs)
+    return Component(kind, name, plugin, factory, defaults, given.get("help", ""), specs)
 
 
 def registry() -> Registry:

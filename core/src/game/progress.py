@@ -5,7 +5,7 @@ from __future__ import annotations
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from .coevolution import Reporter
+from .evaluation import Reporter
 
 
 class RichReporter(Reporter):

@@ -45,7 +45,7 @@ from .model import Side
 from .store import StoreError, blob, damaged
 
 if TYPE_CHECKING:
-    from .coevolution import Context
+    from .evaluation import Context
 
 # spawn-key components of SeedSequence(seed, spawn_key=(generation, component))
 INIT, SEARCH, ARCHIVE, KMEANS = 0, 1, 2, 3
@@ -265,8 +265,7 @@ class GenerationSearch:
                     and self.counters["evaluations"] < budget):
                 self._checkpoint()
         timings["search"] += time.perf_counter() - start
-        if hasattr(self.archive, "flush"):
-            self.archive.flush()
+        self.archive.flush()  # rows the archive held back (cvt-data's) go in before reading
         ctx.next_id = self.counters["next_id"]
         return self.archive.elites()
 

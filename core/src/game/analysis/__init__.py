@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from ..coevolution import Reporter
+from ..evaluation import Reporter
 from ..plugins import registry
 from ..store import RunStore
 from . import measures

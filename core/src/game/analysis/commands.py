@@ -1,34 +1,43 @@
-"""``game analyze``, ``game lineage`` and ``game compare``."""
+"""``game analyze``, ``game lineage`` and ``game compare``, added to the ``game`` group by
+the built-in plugin's ``register_commands`` (:mod:`game.builtins`), like any plugin's commands.
+
+Errors a user can cause are raised as :class:`~game.errors.GameError` kinds; the ``game``
+group prints each as one ``Error:`` line (this module never imports the command line).
+"""
 
 from __future__ import annotations
 
 import json
+from contextlib import nullcontext
+from pathlib import Path
 
 import click
+from rich import box
+from rich.console import Console
+from rich.table import Table
 
 from ..cliutil import MAX_INT, SOLUTION_ID, FiniteRange, json_text, known_executor
-from ..store import RunStore, StoreError
-from .tournament import AnalysisError
+from ..evaluation import Reporter
+from ..progress import RichReporter
+from ..schedule import last_generation
+from ..store import RunStore
+from . import analyze as run_analysis
+from . import stored
+from .compare import compare as run_compare
+from .lineage import ancestry
+from .tournament import AnalysisError, parse_generations, run_config
 
 
 def _open(directory: str, mode: str = "read", command: str = "game analyze") -> RunStore:
     """A run's store: read-only (``mode="read"``), or ``"cache"`` for a command that stores
     what it computes when the store can be written (see :meth:`RunStore.open`)."""
-    from ..cli import fail
-
-    try:
-        return RunStore.open(directory, mode=mode, command=command)
-    except StoreError as exc:
-        fail(str(exc))
-        raise  # unreachable: fail exits
+    return RunStore.open(directory, mode=mode, command=command)
 
 
 def open_for_analysis(directory: str, command: str, opener=None) -> RunStore:
     """A run's store read-only when it holds its analysis, else as a writer that caches the
     analysis it computes (read-only again, computing without caching, when it cannot be
     written)."""
-    from . import stored
-
     opener = opener or (lambda d, mode, command: RunStore.open(d, mode=mode, command=command))
     store = opener(directory, "read", command)
     if stored(store) is None:
@@ -45,25 +54,9 @@ def open_for_analysis(directory: str, command: str, opener=None) -> RunStore:
 
 def _reporter(quiet: bool):
     """A progress bar (a context manager), or a silent reporter with ``--quiet``."""
-    from contextlib import nullcontext
-
     if quiet:
-        from ..coevolution import Reporter
-
         return nullcontext(Reporter())
-    from ..progress import RichReporter
-
     return RichReporter(None)
-
-
-def _guard(fn):
-    """Run ``fn`` turning the errors a user can cause into one line."""
-    from ..cli import USER_ERRORS, fail
-
-    try:
-        return fn()
-    except (AnalysisError, *USER_ERRORS) as exc:
-        fail(str(exc))
 
 
 #: the finest coverage grids the options allow: 10 000 x 10 000 PCA cells, and cells of side
@@ -104,29 +97,21 @@ def _grid_and_executor_options(command):
 def analyze(directory, generations, robustness_seed, bins, bin_size, raw_units, executor, workers,
             as_json, quiet):
     """Intergenerational tournament, Elo, coverage, QD-score, novelty, size of a run."""
-    from . import analyze as run_analysis
-    from .tournament import parse_generations, run_config
-
     store = _open(directory, "cache")
     if not store.writable:
         click.echo(f"note: {store.read_only_reason}: the analysis is computed but not stored",
                    err=True)
-
-    def go():
-        from ..schedule import last_generation
-
+    try:
         last = last_generation(run_config(store))
         # only generations the run has: those of its config that its store holds
         have = min(last, max((r["generation"] for r in store.generation_rows()), default=0))
         gens = parse_generations(generations, have) if generations else None
         with _reporter(quiet) as reporter:
-            return run_analysis(store, gens, executor=executor, workers=workers, bins=bins,
-                                bin_size=bin_size, raw_units=raw_units,
-                                robustness_seed=robustness_seed,
-                                reporter=reporter)
-
-    result = _guard(go)
-    store.close()
+            result = run_analysis(store, gens, executor=executor, workers=workers, bins=bins,
+                                  bin_size=bin_size, raw_units=raw_units,
+                                  robustness_seed=robustness_seed, reporter=reporter)
+    finally:
+        store.close()
     if as_json:
         click.echo(json_text(result))
         return
@@ -134,9 +119,6 @@ def analyze(directory, generations, robustness_seed, bins, bin_size, raw_units, 
 
 
 def _print(result) -> None:
-    from rich.console import Console
-    from rich.table import Table
-
     table = Table(title=f"intergenerational tournament: {result['duels']} duels "
                         f"({result['invalid_duels']} invalid)")
     complexity = result.get("complexity") or {}  # entropy of the action (atomic) counts
@@ -164,11 +146,11 @@ def _print(result) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the ancestry as JSON.")
 def lineage(directory, solution_id, as_json):
     """The ancestry of a solution back to its random origins, with the genomes."""
-    from .lineage import ancestry
-
     store = _open(directory)
-    rows = _guard(lambda: ancestry(store, solution_id))
-    store.close()
+    try:
+        rows = ancestry(store, solution_id)
+    finally:
+        store.close()
     if as_json:
         click.echo(json_text(rows))
         return
@@ -187,34 +169,25 @@ def lineage(directory, solution_id, as_json):
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def compare(directories, top, bins, bin_size, raw_units, executor, workers, as_json, quiet):
     """Compare runs: round-robin Elo of their best solutions, Mann-Whitney U, coverage."""
-    from pathlib import Path
-
-    from ..cli import fail
-    from .compare import compare as run_compare
-
     seen: dict[Path, str] = {}
     for d in directories:  # one run twice would count its picks twice under one name
         again = seen.setdefault(Path(d).resolve(), d)
         if again != d or list(directories).count(d) > 1:
-            fail(f"run {d} is given twice (as {again}); compare each run once")
-    stores = [open_for_analysis(d, "game compare", _open) for d in directories]
-
-    def go():
+            raise AnalysisError(f"run {d} is given twice (as {again}); compare each run once")
+    stores: list[RunStore] = []
+    try:
+        for d in directories:
+            stores.append(open_for_analysis(d, "game compare", _open))
         with _reporter(quiet) as reporter:
-            return run_compare(stores, list(directories), top=top, executor=executor,
-                               workers=workers, bins=bins, bin_size=bin_size,
-                               raw_units=raw_units, reporter=reporter)
-
-    result = _guard(go)
-    for s in stores:
-        s.close()
+            result = run_compare(stores, list(directories), top=top, executor=executor,
+                                 workers=workers, bins=bins, bin_size=bin_size,
+                                 raw_units=raw_units, reporter=reporter)
+    finally:
+        for s in stores:
+            s.close()
     if as_json:
         click.echo(json_text(result))
         return
-    from rich import box
-    from rich.console import Console
-    from rich.table import Table
-
     table = Table(title=f"round-robin of the best {top} per side and run", box=box.SIMPLE_HEAD)
     cols = {"run": "run", "variant": "variant", "elo_mean": "Elo", "coverage_red": "cov R",
             "coverage_blue": "cov B", "qd_score_red": "QD R", "qd_score_blue": "QD B",

@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from ..coevolution import Context, Reporter, make_executor
 from ..config import build
+from ..evaluation import Context, Reporter, make_executor
 from ..model import RED, digest
 from ..plugins import registry
 from ..store import RunStore

@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..components import frame_timesteps
 from ..errors import ReportError  # noqa: F401 (re-exported)
 from ..model import BLUE, RED

@@ -1,7 +1,9 @@
-"""The ``game replay`` and ``game report`` commands (added to the ``game`` group in cli.py).
+"""The ``game replay`` and ``game report`` commands, added to the ``game`` group by the
+built-in plugin's ``register_commands`` (:mod:`game.builtins`).
 
-Both read only the run store. Every error a user can cause ends in one ``Error: ...`` line
-and exit code 2.
+Both read only the run store. Every error a user can cause is raised as a
+:class:`~game.errors.GameError` kind, which the ``game`` group prints as one ``Error: ...``
+line with exit code 2.
 """
 
 from __future__ import annotations
@@ -11,18 +13,12 @@ from pathlib import Path
 import click
 
 from ..cliutil import SOLUTION_ID, FiniteRange, known_executor
+from ..errors import ReplayError, ReportError
+from ..progress import RichReporter
 from ..store import RunStore
-
-
-def _user_errors() -> tuple[type[Exception], ...]:
-    # imported here, not at the top: cli.py imports this module to add the commands
-    from ..cli import USER_ERRORS
-    from .replay import ReplayError
-    from .report import ReportError
-    from .tournament import AnalysisError
-
-    return (*USER_ERRORS, AnalysisError, ReplayError, ReportError)
-
+from .commands import open_for_analysis
+from .replay import VIDEO_EXTENSIONS, Replayer, check_writable, write_video
+from .report import build_report
 
 #: bounds of ``game replay``'s options: frames per second (GIF keeps hundredths of a second),
 #: the side of an enlarged frame, and the memory the enlarged frames may take
@@ -34,8 +30,6 @@ MAX_VIDEO_BYTES = 2**31
 def check_scale(shape: tuple[int, ...], scale: int) -> None:
     """Refuse a ``--scale`` whose frames (``shape`` ``(T, H, W, 3)`` before it) would be more
     than :data:`MAX_FRAME_SIDE` pixels a side or take more than :data:`MAX_VIDEO_BYTES`."""
-    from .replay import ReplayError
-
     t, h, w = (int(x) for x in shape[:3])
     if max(h, w) * scale > MAX_FRAME_SIDE:
         most = max(1, MAX_FRAME_SIDE // max(h, w, 1))
@@ -46,12 +40,6 @@ def check_scale(shape: tuple[int, ...], scale: int) -> None:
         raise ReplayError(f"--scale {scale} makes {t} frames of {w * scale}x{h * scale} pixels, "
                           f"{size / 2**30:.1f} GiB; at most {MAX_VIDEO_BYTES / 2**30:.0f} GiB: "
                           "use a smaller --scale")
-
-
-def _fail(message: str) -> None:
-    from ..cli import fail
-
-    fail(message)
 
 
 @click.command()
@@ -72,15 +60,11 @@ def replay(directory, red_id, blue_id, out, fps, scale) -> None:
     The duel is played again with the run's own config and duel seed, and rendered at every
     timestep by the domain's renderer.
     """
-    from .replay import VIDEO_EXTENSIONS, Replayer, ReplayError, check_writable, write_video
-
     if Path(out).suffix.lower() not in VIDEO_EXTENSIONS:  # before the duel is played
-        _fail(f"cannot write {Path(out).name!r}: unknown video extension "
-              f"{Path(out).suffix or '(none)'!r}; use {' or '.join(VIDEO_EXTENSIONS)}")
-    try:  # before the duel is played, too
-        check_writable(out)
-    except ReplayError as exc:
-        _fail(str(exc))
+        raise ReplayError(f"cannot write {Path(out).name!r}: unknown video extension "
+                          f"{Path(out).suffix or '(none)'!r}; use "
+                          f"{' or '.join(VIDEO_EXTENSIONS)}")
+    check_writable(out)  # before the duel is played, too
     store = None
     try:
         store = RunStore.open(directory, mode="read")
@@ -89,8 +73,6 @@ def replay(directory, red_id, blue_id, out, fps, scale) -> None:
             check_scale(frames.shape, scale)
             frames = frames.repeat(scale, axis=1).repeat(scale, axis=2)
         write_video(frames, out, fps=fps)
-    except _user_errors() as exc:
-        _fail(str(exc))
     finally:
         if store is not None:
             store.close()
@@ -118,24 +100,19 @@ def report(directory, compare, out, videos, executor, workers, quiet) -> None:
     A run that has not been analysed yet is analysed first (as `game analyze`). The page and
     its images sit in one folder with relative links only: copy the folder anywhere.
     """
-    from .report import build_report
-
     stores: list[RunStore] = []
     say = None
     runs = [Path(d).resolve() for d in (directory, *compare)]
     for k, run in enumerate(runs):
         if run in runs[:k]:
-            _fail(f"run {(directory, *compare)[k]} is given twice; compare each run once")
+            raise ReportError(f"run {(directory, *compare)[k]} is given twice; compare each "
+                              "run once")
     try:
-        from .commands import open_for_analysis
-
         stores.append(open_for_analysis(directory, "game report"))
         for other in compare:
             stores.append(open_for_analysis(other, "game report"))
         reporter = None
         if not quiet:
-            from ..progress import RichReporter
-
             reporter = RichReporter(None)
             say = reporter.console.print  # lines above the live progress bar
         options = {"compare": stores[1:], "videos": videos, "executor": executor,
@@ -145,8 +122,6 @@ def report(directory, compare, out, videos, executor, workers, quiet) -> None:
         else:
             with reporter:
                 page = build_report(stores[0], out, reporter=reporter, **options)
-    except _user_errors() as exc:
-        _fail(str(exc))
     finally:
         for s in stores:
             s.close()

@@ -17,12 +17,12 @@ from typing import Any
 import attrs
 import numpy as np
 
-from ..coevolution import Context, Reporter, _features_json, make_executor
 from ..config import RunConfig, build, resolve
 from ..errors import AnalysisError  # noqa: F401 (re-exported)
+from ..evaluation import Context, Reporter, duel_rows, make_executor
 from ..model import RED
 from ..schedule import default_generations as schedule_defaults
-from ..store import RunStore, blob, unblob
+from ..store import RunStore, unblob
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS analysis_duels (
@@ -162,14 +162,7 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
                 pairs = todo[start : start + batch]
                 outcomes, valid, behaviours = ctx.play(
                     RED, [genomes[r] for r, _ in pairs], [genomes[b] for _, b in pairs], timings)
-                rows, k = [], 0
-                for n, ((r, b), o) in enumerate(zip(pairs, outcomes, strict=True)):
-                    behaviour = None
-                    if valid[n]:
-                        behaviour = blob(behaviours[k])
-                        k += 1
-                    rows.append((tag, r, b, float(o.fitness_red), float(o.fitness_blue),
-                                 int(valid[n]), o.reason, _features_json(o.features), behaviour))
+                rows = [(tag, *row) for row in duel_rows(pairs, outcomes, valid, behaviours)]
                 with store.conn:
                     store.conn.executemany(
                         "INSERT OR REPLACE INTO analysis_duels VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",

@@ -1,0 +1,183 @@
+"""The evaluation step, below both the search (:mod:`game.search`) and the loop
+(:mod:`game.coevolution`): make the executor of a run, play a batch of matchups on it, describe
+the valid outcomes, and turn duels into the rows the store keeps.
+
+:class:`Context` is what every phase of a run shares (config, components, store, executor,
+progress, the genomes in memory); the search, the loop and the analysis's tournaments all
+evaluate through :meth:`Context.play`, so a duel is played and described the same way
+everywhere (non-finite fitness or behaviour turns an outcome invalid with that reason).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import attrs
+import numpy as np
+
+from .config import Components, RunConfig
+from .errors import ConfigError
+from .executors import EvaluationJob
+from .model import (
+    MAX_STORED_FEATURE,
+    RED,
+    Matchup,
+    Outcome,
+    Side,
+    canonical_json,
+    digest,
+    other,
+    to_jsonable,
+)
+from .plugins import registry
+from .store import RunStore, blob
+
+
+class Reporter:
+    """Receives progress; the CLI's shows Rich progress bars. The base class ignores it all."""
+
+    def start_search(self, generation: int, side: Side, budget: int, capacity: int,
+                     done: int) -> None:
+        """A generation's search starts (``done`` evaluations already made when resuming)."""
+
+    def update_search(self, evaluations: int, elites: int, invalid: int) -> None:
+        """After each batch of the search."""
+
+    def start_tournament(self, generation: int, total: int, done: int) -> None:
+        """A tournament of ``total`` duels starts."""
+
+    def update_tournament(self, done: int) -> None:
+        """After each batch of the tournament."""
+
+    def log(self, message: str) -> None:
+        """A line worth telling the user."""
+
+
+def make_executor(comps: Components, name: str = "process", workers: int | None = None,
+                  **options: Any) -> Any:
+    """The executor ``name`` for a run's components (its job: evaluator, renderer, frames).
+
+    Raises :class:`ConfigError` (one line) for an unknown executor or an option it does not
+    take.
+    """
+    reg = registry()
+    factory = reg.get("executors", name).factory
+    names = getattr(comps, "names", {}) or {}
+    job = EvaluationJob(
+        comps.evaluator, comps.renderer if comps.timesteps else None, comps.timesteps,
+        evaluator_name=reg.label("evaluators", names["evaluator"]) if names.get("evaluator")
+        else "",
+        renderer_name=reg.label("renderers", names["renderer"]) if names.get("renderer") else "",
+    )
+    try:
+        return factory(job=job, workers=workers, **options)
+    except TypeError as exc:
+        flags = {"timeout": "scheduler-timeout"}  # the command line's names of the options
+        given = ", ".join(f"--{flags.get(k, k.replace('_', '-'))}" for k in options)
+        given = given or "these options"
+        raise ConfigError(f"executor {name!r} does not take {given} ({exc})") from None
+
+
+@attrs.define
+class Context:
+    """What every phase of a run shares."""
+
+    config: RunConfig
+    comps: Components
+    store: RunStore
+    executor: Any
+    reporter: Reporter
+    genomes: dict[int, Any] = attrs.field(factory=dict)
+    next_id: int = 0
+
+    def seed_sequence(self, generation: int, component: int) -> np.random.SeedSequence:
+        """The seed sequence of one component of one generation."""
+        return np.random.SeedSequence(self.config.seed, spawn_key=(generation, component))
+
+    def solution_row(self, sid: int, side: Side, generation: int, genome: Any,
+                     parents: Sequence[int]) -> tuple[Any, ...]:
+        """A ``solutions`` table row."""
+        space = self.comps.search_space
+        data = space.to_json(genome)
+        return (sid, side, generation, canonical_json(data), json.dumps(list(parents)),
+                float(space.size(genome)), digest(data))
+
+    def play(self, side: Side, candidates: Sequence[Any], opponents: Sequence[Any],
+             timings: dict[str, float]) -> tuple[list[Outcome], np.ndarray, np.ndarray]:
+        """Play ``candidates`` (of ``side``) against ``opponents``, pairwise.
+
+        Returns:
+            outcomes (n,), valid mask (n,) bool, and behaviours ``(n_valid, dim)`` float32
+            of the valid outcomes. Outcomes with a non-finite fitness or behaviour are
+            turned invalid with that reason.
+        """
+        space, descriptor = self.comps.search_space, self.comps.descriptor
+        seed = self.config.duel_seed
+        mine = [space.express(g, side) for g in candidates]
+        theirs = [space.express(g, other(side)) for g in opponents]
+        pairs = zip(mine, theirs, strict=True) if side == RED else zip(theirs, mine, strict=True)
+        matchups = [Matchup(r, b, seed) for r, b in pairs]
+        t0 = time.perf_counter()
+        outcomes = self.executor.map(matchups)
+        t1 = time.perf_counter()
+        timings["evaluate"] = timings.get("evaluate", 0.0) + t1 - t0
+        outcomes = [
+            o if not o.valid or np.isfinite([o.fitness_red, o.fitness_blue]).all()
+            else Outcome.invalid("non-finite fitness")
+            for o in outcomes
+        ]
+        valid = np.array([o.valid for o in outcomes], dtype=bool)
+        idx = np.flatnonzero(valid)
+        behaviours = np.zeros((0, descriptor.dim), dtype=np.float32)
+        if len(idx):
+            chosen = [outcomes[i] for i in idx]
+            frames = np.stack([o.frames for o in chosen]) if descriptor.n_frames else None
+            behaviours = np.asarray(descriptor.describe(chosen, frames), dtype=np.float32)
+            if behaviours.shape != (len(idx), descriptor.dim):
+                raise ValueError(
+                    f"descriptor returned behaviours of shape {behaviours.shape}, expected "
+                    f"{(len(idx), descriptor.dim)}"
+                )
+            finite = np.isfinite(behaviours).all(axis=1)
+            if not finite.all():
+                for i in idx[~finite]:
+                    outcomes[i] = Outcome.invalid("non-finite behaviour")
+                valid[idx[~finite]] = False
+                behaviours = behaviours[finite]
+        timings["describe"] = timings.get("describe", 0.0) + time.perf_counter() - t1
+        # frames are transient: drop them so they are not kept alive by the caller
+        outcomes = [attrs.evolve(o, frames=None) if o.frames is not None else o for o in outcomes]
+        return outcomes, valid, behaviours
+
+
+def features_json(features: Any) -> str:
+    """The features a duel row stores: every feature of at most :data:`MAX_STORED_FEATURE`
+    numbers, as canonical JSON (longer ones, e.g. trajectories, are left out)."""
+    small = {}
+    for key, value in features.items():
+        if np.size(value) <= MAX_STORED_FEATURE:
+            small[key] = to_jsonable(value)
+    return json.dumps(small, sort_keys=True)
+
+
+def duel_rows(pairs: Sequence[tuple[int, int]], outcomes: Sequence[Outcome], valid: np.ndarray,
+              behaviours: np.ndarray) -> list[tuple[Any, ...]]:
+    """The stored form of played duels, one per ``(red_id, blue_id)`` pair, in order.
+
+    ``valid`` and ``behaviours`` are :meth:`Context.play`'s: the behaviour of the k-th valid
+    outcome is ``behaviours[k]``. Each row is ``(red_id, blue_id, fitness_red, fitness_blue,
+    valid, reason, features_json, behaviour_blob_or_None)``.
+    """
+    rows: list[tuple[Any, ...]] = []
+    k = 0
+    for n, ((red, blue), o) in enumerate(zip(pairs, outcomes, strict=True)):
+        behaviour = None
+        if valid[n]:
+            behaviour = blob(behaviours[k])
+            k += 1
+        rows.append((red, blue, float(o.fitness_red), float(o.fitness_blue), int(valid[n]),
+                     o.reason, features_json(o.features), behaviour))
+    return rows
