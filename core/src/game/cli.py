@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import sqlite3
 import threading
 import time
 from pathlib import Path
@@ -21,9 +20,18 @@ from typing import Any
 import click
 
 from ._version import __version__
-from .cliutil import json_text
+from .cliutil import CommandGroup, json_text
 from .coevolution import Game
-from .config import KIND, RunConfig, build, load_file, parse_sets, resolve
+from .config import (
+    KIND,
+    RunConfig,
+    build,
+    load_file,
+    parse_sets,
+    resolve,
+    settings_rows,
+    settings_table,
+)
 from .errors import EvaluatorError, ExecutorLost, GameError, PluginError, RunError, one_line
 from .evaluation import make_executor
 from .plugins import call_hook, plugin_manager, registry
@@ -42,7 +50,7 @@ def fail(message: str) -> None:
     raise SystemExit(2)
 
 
-class GameGroup(click.Group):
+class GameGroup(CommandGroup):
     """The ``game`` group: a :class:`~game.errors.GameError` raised by any command (a
     plugin's included) ends in one ``Error:`` line and its exit code, and so do an
     ``sqlite3.Error`` or ``OSError`` that no command turned into a better message.
@@ -75,21 +83,6 @@ class GameGroup(click.Group):
         self._add_plugin_commands(ctx)
         return super().list_commands(ctx)
 
-    def invoke(self, ctx: click.Context) -> Any:
-        try:
-            return super().invoke(ctx)
-        except GameError as exc:
-            click.echo(f"Error: {one_line(exc)}", err=True)
-            ctx.exit(exc.exit_code)
-        except sqlite3.Error as exc:
-            click.echo(f"Error: the run store could not be read or written ({one_line(exc)})",
-                       err=True)
-            ctx.exit(2)
-        except OSError as exc:
-            where = f"{exc.filename}: " if exc.filename else ""
-            click.echo(f"Error: {where}{exc.strerror or one_line(exc)}", err=True)
-            ctx.exit(2)
-
 
 @click.group(cls=GameGroup)
 @click.version_option(__version__, prog_name="game")
@@ -101,7 +94,6 @@ def cli() -> None:
 @click.option("--markdown", is_flag=True, help="Print README.md's table instead.")
 def settings(markdown) -> None:
     """List the core settings of `game run --set KEY=VALUE`: meaning, default, values."""
-    from .config import settings_rows, settings_table
 
     if markdown:
         click.echo(settings_table())

@@ -4,6 +4,10 @@ output and option types that refuse what would silently give a wrong answer.
 - :func:`json_text`: the one way a command prints JSON. Output is strict JSON (RFC 8259):
   a non-finite float (NaN, infinity, numpy's too) becomes ``null``, never the ``NaN`` or
   ``Infinity`` that Python's :mod:`json` writes by default and strict parsers refuse.
+- :class:`CommandGroup`: the click group class of ``game`` and of every plugin's command
+  group: a :class:`~game.errors.GameError` raised by a command ends in one ``Error:`` line
+  and its exit code, and so do an ``sqlite3.Error`` or ``OSError`` no command turned into a
+  better message, whether the group runs under ``game`` or on its own (tests).
 - :class:`FiniteRange`: ``click.FloatRange`` that also refuses ``nan`` (which compares false
   with every bound, so ``FloatRange`` lets it through) and infinities; :data:`SOLUTION_ID`
   and :data:`MAX_INT`: ids and seeds the run store can hold; :func:`known_executor`: the
@@ -14,13 +18,35 @@ from __future__ import annotations
 
 import json
 import math
+import sqlite3
 from typing import Any
 
 import click
 import numpy as np
 
-from .errors import PluginError, one_line
+from .errors import GameError, PluginError, one_line
 from .plugins import registry
+
+
+class CommandGroup(click.Group):
+    """A click group whose commands' user errors end in one ``Error:`` line (see above)."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        """Run the chosen subcommand, turning what a user can cause into one line."""
+        try:
+            return super().invoke(ctx)
+        except GameError as exc:
+            click.echo(f"Error: {one_line(exc)}", err=True)
+            ctx.exit(exc.exit_code)
+        except sqlite3.Error as exc:
+            click.echo(f"Error: the run store could not be read or written ({one_line(exc)})",
+                       err=True)
+            ctx.exit(2)
+        except OSError as exc:
+            where = f"{exc.filename}: " if exc.filename else ""
+            click.echo(f"Error: {where}{exc.strerror or one_line(exc)}", err=True)
+            ctx.exit(2)
+
 
 #: the largest id or seed an option takes (a signed 64-bit integer, as the run store keeps it)
 MAX_INT = 2**63 - 1

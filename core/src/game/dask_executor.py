@@ -39,6 +39,7 @@ import re
 import signal
 import threading
 from collections.abc import Iterator, Sequence
+from concurrent.futures import CancelledError
 from pathlib import Path
 from typing import Any
 
@@ -248,7 +249,6 @@ class DaskExecutor:
         return [outcome for chunk in results for outcome in chunk]
 
     def _scheduler_gone(self, exc: Exception) -> bool:
-        from concurrent.futures import CancelledError
 
         from distributed.comm.core import CommClosedError
 

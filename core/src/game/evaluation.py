@@ -10,7 +10,6 @@ everywhere (non-finite fitness or behaviour turns an outcome invalid with that r
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -27,13 +26,13 @@ from .model import (
     Matchup,
     Outcome,
     Side,
-    canonical_json,
     digest,
     other,
     to_jsonable,
 )
 from .plugins import registry
-from .store import RunStore, blob
+from .rows import DuelRow, SolutionRow
+from .store import RunStore
 
 
 class Reporter:
@@ -64,14 +63,31 @@ def make_executor(comps: Components, name: str = "process", workers: int | None 
     take.
     """
     reg = registry()
-    factory = reg.get("executors", name).factory
     names = getattr(comps, "names", {}) or {}
-    job = EvaluationJob(
-        comps.evaluator, comps.renderer if comps.timesteps else None, comps.timesteps,
+    return executor_for(
+        comps.evaluator, name, workers,
+        renderer=comps.renderer if comps.timesteps else None, timesteps=comps.timesteps,
         evaluator_name=reg.label("evaluators", names["evaluator"]) if names.get("evaluator")
         else "",
         renderer_name=reg.label("renderers", names["renderer"]) if names.get("renderer") else "",
+        **options,
     )
+
+
+def executor_for(evaluator: Any, name: str = "process", workers: int | None = None, *,
+                 renderer: Any = None, timesteps: Sequence[int] = (), evaluator_name: str = "",
+                 renderer_name: str = "", **options: Any) -> Any:
+    """A registered executor (``serial``, ``process``, ``dask`` or a plugin's) that plays
+    matchups with ``evaluator``: ``executor.map(matchups) -> outcomes``; close it when done.
+
+    ``renderer`` and ``timesteps`` attach frames to valid outcomes (for a VEM descriptor);
+    ``evaluator_name``/``renderer_name`` are how its errors name the components. Raises
+    :class:`~game.errors.UnknownComponent` for an unknown executor name and
+    :class:`ConfigError` (one line) for an option it does not take.
+    """
+    factory = registry().get("executors", name).factory
+    job = EvaluationJob(evaluator, renderer, tuple(timesteps), evaluator_name=evaluator_name,
+                        renderer_name=renderer_name)
     try:
         return factory(job=job, workers=workers, **options)
     except TypeError as exc:
@@ -98,12 +114,13 @@ class Context:
         return np.random.SeedSequence(self.config.seed, spawn_key=(generation, component))
 
     def solution_row(self, sid: int, side: Side, generation: int, genome: Any,
-                     parents: Sequence[int]) -> tuple[Any, ...]:
-        """A ``solutions`` table row."""
+                     parents: Sequence[int]) -> SolutionRow:
+        """The stored form of a solution (its genome serialised by the search space)."""
         space = self.comps.search_space
         data = space.to_json(genome)
-        return (sid, side, generation, canonical_json(data), json.dumps(list(parents)),
-                float(space.size(genome)), digest(data))
+        return SolutionRow(int(sid), side, int(generation), data,
+                           tuple(int(p) for p in parents), float(space.size(genome)),
+                           digest(data))
 
     def play(self, side: Side, candidates: Sequence[Any], opponents: Sequence[Any],
              timings: dict[str, float]) -> tuple[list[Outcome], np.ndarray, np.ndarray]:
@@ -153,31 +170,30 @@ class Context:
         return outcomes, valid, behaviours
 
 
-def features_json(features: Any) -> str:
+def stored_features(features: Any) -> dict[str, Any]:
     """The features a duel row stores: every feature of at most :data:`MAX_STORED_FEATURE`
-    numbers, as canonical JSON (longer ones, e.g. trajectories, are left out)."""
+    numbers, as JSON data (longer ones, e.g. trajectories, are left out)."""
     small = {}
     for key, value in features.items():
         if np.size(value) <= MAX_STORED_FEATURE:
             small[key] = to_jsonable(value)
-    return json.dumps(small, sort_keys=True)
+    return small
 
 
 def duel_rows(pairs: Sequence[tuple[int, int]], outcomes: Sequence[Outcome], valid: np.ndarray,
-              behaviours: np.ndarray) -> list[tuple[Any, ...]]:
+              behaviours: np.ndarray) -> list[DuelRow]:
     """The stored form of played duels, one per ``(red_id, blue_id)`` pair, in order.
 
     ``valid`` and ``behaviours`` are :meth:`Context.play`'s: the behaviour of the k-th valid
-    outcome is ``behaviours[k]``. Each row is ``(red_id, blue_id, fitness_red, fitness_blue,
-    valid, reason, features_json, behaviour_blob_or_None)``.
+    outcome is ``behaviours[k]`` (``(dim,)`` float32); an invalid duel has none.
     """
-    rows: list[tuple[Any, ...]] = []
+    rows: list[DuelRow] = []
     k = 0
     for n, ((red, blue), o) in enumerate(zip(pairs, outcomes, strict=True)):
         behaviour = None
         if valid[n]:
-            behaviour = blob(behaviours[k])
+            behaviour = behaviours[k]
             k += 1
-        rows.append((red, blue, float(o.fitness_red), float(o.fitness_blue), int(valid[n]),
-                     o.reason, features_json(o.features), behaviour))
+        rows.append(DuelRow(int(red), int(blue), float(o.fitness_red), float(o.fitness_blue),
+                            bool(valid[n]), o.reason, stored_features(o.features), behaviour))
     return rows

@@ -39,6 +39,7 @@ import multiprocessing
 import numbers
 import os
 import signal
+import sys
 import threading
 import time
 from collections.abc import Iterator, Sequence
@@ -49,6 +50,7 @@ from typing import Any
 
 import attrs
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .components import Evaluator, Renderer
 from .errors import EvaluatorError, ExecutorLost, GameError, one_line
@@ -314,10 +316,8 @@ def limit_threads() -> None:
     for var in THREAD_ENV:
         os.environ[var] = "1"
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-    from threadpoolctl import threadpool_limits
 
     threadpool_limits(1)
-    import sys
 
     if "torch" in sys.modules:
         sys.modules["torch"].set_num_threads(1)

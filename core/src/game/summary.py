@@ -8,6 +8,10 @@ from __future__ import annotations
 
 from typing import Any
 
+from rich import box
+from rich.console import Console
+from rich.table import Table
+
 from .store import RunStore
 
 
@@ -21,7 +25,7 @@ def summarise(store: RunStore) -> dict[str, Any]:
     generations = []
     timings = {}
     for row in store.generation_rows():
-        g = row["generation"]
+        g = row.generation
         task_ids = store.tasks(g)
         digests = {}
         if task_ids:
@@ -29,38 +33,35 @@ def summarise(store: RunStore) -> dict[str, Any]:
             digests = dict(store.conn.execute(
                 f"SELECT id, digest FROM solutions WHERE id IN ({marks})", task_ids))
         n_duels = store.tournament_count(g)
-        summary = row["summary"]
+        summary = row.summary
         generations.append({
             "generation": g,
-            "side": row["side"],
-            "phase": row["phase"],
+            "side": row.side,
+            "phase": row.phase,
             "tasks": [{"id": t, "digest": digests.get(t)} for t in task_ids],
             "best_fitness": summary.get("best_fitness"),
             "mean_fitness": summary.get("mean_fitness"),
             "num_elites": summary.get("num_elites"),
-            "evaluations": row["evaluations"],
-            "invalid": row["invalid"],
+            "evaluations": row.evaluations,
+            "invalid": row.invalid,
             "invalid_reasons": summary.get("invalid_reasons", {}),
-            "bootstrap_inserted": row["bootstrap"],
+            "bootstrap_inserted": row.bootstrap,
             "tournament_duels": n_duels,
         })
-        timings[str(g)] = row["timings"]
+        timings[str(g)] = row.timings
     return {
         "plugin": config["plugin"],
         "status": store.meta_or("status", "incomplete"),
         "config": config,
         "versions": store.meta_or("versions", {}),
         "generations": generations,
-        "events": [{"generation": g, "message": m} for g, m in store.events()],
+        "events": [{"generation": e.generation, "message": e.message} for e in store.events()],
         "timings": timings,
     }
 
 
 def print_summary(summary: dict[str, Any]) -> None:
     """Print a summary as a Rich table."""
-    from rich import box
-    from rich.console import Console
-    from rich.table import Table
 
     table = Table(title=f"{summary['plugin']} run ({summary['status']})", box=box.SIMPLE_HEAD,
                   pad_edge=False, collapse_padding=True)

@@ -20,6 +20,7 @@ import itertools
 from typing import Any
 
 import numpy as np
+from scipy.stats import mannwhitneyu
 
 from ..config import build
 from ..evaluation import Context, Reporter, make_executor
@@ -44,7 +45,6 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
             raw_units: bool = False, reporter: Reporter | None = None
             ) -> dict[str, Any]:
     """Compare runs; returns JSON-compatible results (see the module docstring)."""
-    from scipy.stats import mannwhitneyu
 
     if len(stores) < 2:
         raise AnalysisError("compare needs at least two runs")

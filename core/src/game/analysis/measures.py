@@ -21,6 +21,8 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 import numpy as np
+from scipy.stats import rankdata
+from sklearn.decomposition import PCA
 
 PCA_SAMPLE = 20000
 
@@ -29,7 +31,6 @@ class Projection:
     """A 2-D PCA fitted on a sample of behaviours, then min-max scaling to [0, 1]."""
 
     def __init__(self, sample: np.ndarray, seed: int = 0):
-        from sklearn.decomposition import PCA
 
         sample = np.asarray(sample, dtype=np.float64)
         n_comp = min(2, sample.shape[1], max(1, sample.shape[0]))
@@ -110,7 +111,6 @@ def coverage_qd(cells: np.ndarray, values: np.ndarray, n_cells: int) -> tuple[fl
 def ranking_vectors(scores: np.ndarray) -> list[tuple[int, ...]]:
     """Each row's ranking of the columns (1 = the column it scores best against; ties share
     the lowest rank; invalid duels, NaN, rank last)."""
-    from scipy.stats import rankdata
 
     s = np.where(np.isfinite(scores), scores, -1.0)
     ranks = rankdata(-s, method="min", axis=1).astype(np.int64)

@@ -15,9 +15,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from game import Option, hookimpl
-from game.components import Evaluator, Renderer, SearchSpace, Variation
-from game.model import Outcome
+from game import Evaluator, Option, Outcome, Renderer, SearchSpace, Variation, hookimpl
 
 ENCODING = "blotto-allocation"
 

@@ -19,8 +19,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from game.components import Descriptor
-from game.model import Outcome
+from game import Descriptor, Outcome
 
 
 class Encoder:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 
 import click
+from game import CommandGroup
 
 
-@click.group()
+@click.group(cls=CommandGroup)
 def parabellum() -> None:
     """The parabellum domain's own commands."""
 

@@ -38,8 +38,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from game.components import Descriptor
-from game.descriptors import FeaturesDescriptor
+from game import Descriptor, FeaturesDescriptor
 
 
 class Positions(FeaturesDescriptor):

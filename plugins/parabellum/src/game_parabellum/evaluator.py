@@ -72,8 +72,7 @@ from collections.abc import Sequence
 
 import attrs
 import numpy as np
-from game.components import Evaluator, frame_timesteps
-from game.model import Matchup, Outcome
+from game import Evaluator, Matchup, Outcome, frame_timesteps
 
 from . import atomics as A
 from . import trees as T

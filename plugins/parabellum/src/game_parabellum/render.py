@@ -9,7 +9,7 @@ are drawn in order, Blue over Red where they overlap. About 0.3 ms per 224 x 224
 from __future__ import annotations
 
 import numpy as np
-from game.components import Renderer
+from game import Renderer
 
 from .battle import MAP
 from .evaluator import TRAJECTORY, BattleRecord

@@ -26,7 +26,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from game.components import SearchSpace, Variation
+from game import SearchSpace, Variation
 
 from . import trees as T
 

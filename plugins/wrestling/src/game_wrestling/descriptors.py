@@ -24,8 +24,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from game.components import Descriptor
-from game.descriptors import FeaturesDescriptor
+from game import Descriptor, FeaturesDescriptor
 
 #: divisors of velocity (voxels/s), height (voxels) and bounce (voxels)
 SCALES = {"velocity": 1.0, "height": 2.0, "bounce": 0.2}

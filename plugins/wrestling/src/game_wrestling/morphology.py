@@ -27,7 +27,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from game.components import SearchSpace, Variation
+from game import SearchSpace, Variation
 
 EMPTY, RIGID, SOFT, H_IN, V_IN, H_ANTI, V_ANTI = range(7)
 N_TYPES = 7

@@ -13,7 +13,7 @@ and, for MP4, imageio-ffmpeg).
 from __future__ import annotations
 
 import numpy as np
-from game.components import Renderer
+from game import Renderer
 
 from .duel import TRAJECTORY, DuelRecord
 from .physics import ARENA
