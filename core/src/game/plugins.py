@@ -474,7 +474,7 @@ def _domain(what: str, name: str, plugin: str, given: dict[str, Any]) -> Domain:
             raise _RegistrationError(
                 f"{what} with {key}= that is not a component name: {_short(value)}")
     descriptors = given.get("descriptors", ())
-    if isinstance(descriptors, str) or not isinstance(descriptors, list | tuple) or not all(
+    if not isinstance(descriptors, list | tuple) or not all(  # a lone str is not a list
             isinstance(d, str) and d for d in descriptors):
         raise _RegistrationError(
             f"{what} with descriptors= that is not a list of descriptor names: "

@@ -3,8 +3,10 @@ and single-elite.
 
 All share one constructor, ``Archive(*, n_task, n_cell, dim, metric, fitness, seed=0, **options)``,
 and one interface: ``add(task, solution_id, fitness, size, behaviour) -> status (B,) int8``,
-``num_elites``, ``elites()``, ``stats()``, ``state()`` / ``load_state()``. :func:`distances` is the
-one distance definition everything uses.
+``num_elites``, ``elites()``, ``elite_ids()``, ``stats()``, ``flush()`` (insert the rows held
+back; a no-op but for ``cvt-data``), ``state()`` / ``load_state()``; the suite
+:class:`game.testing.ArchiveConformance` checks that contract. :func:`distances` is the one
+distance definition everything uses.
 """
 
 from .base import (

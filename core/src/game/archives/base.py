@@ -311,6 +311,15 @@ class Archive:
     def _add_rows(self, t, sid, fit, size, beh, status) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def flush(self) -> np.ndarray:
+        """Insert the rows the archive holds back, if any; their statuses, int8 (P,).
+
+        The core calls it at the end of each generation's search, before reading the elites.
+        Only an archive that reports ``PENDING`` (``cvt-data``) holds rows back; for the others
+        it is a no-op that returns an empty array.
+        """
+        return np.empty(0, dtype=np.int8)
+
     # --------------------------------------------------------------------------------- results
     @property
     def num_elites(self) -> int:
