@@ -40,6 +40,7 @@ import game.coevolution as coevolution  # noqa: E402
 from game.coevolution import Game  # noqa: E402
 from game.config import resolve  # noqa: E402
 from game.progress import RichReporter  # noqa: E402
+from game.rows import GenerationRow  # noqa: E402
 from game.search import GenerationSearch  # noqa: E402
 from game.store import RunStore  # noqa: E402
 
@@ -65,7 +66,7 @@ for _name in ("_start", "_bootstrap", "run", "finish"):
 Game._tournament = _timed("tournament", Game._tournament)
 
 
-def one_run(budget: int, seed: int) -> tuple[list[dict], dict[str, float]]:
+def one_run(budget: int, seed: int) -> tuple[list[GenerationRow], dict[str, float]]:
     config = resolve("blotto", overrides={
         "n_gen": 2, "n_task": 50, "n_cell": 20, "budget": budget, "seed": seed,
         "components": {"descriptor": "pixels"},
@@ -95,9 +96,9 @@ PARTS = (("variation", "search: variation / sampling"), ("archive", "search: arc
          ("run_other", "rest of the run (gen 0, loads)"))
 
 
-def overhead_parts(rows: list[dict], phases: dict[str, float]) -> dict[str, float]:
+def overhead_parts(rows: list[GenerationRow], phases: dict[str, float]) -> dict[str, float]:
     """Seconds of each part of the run's overhead (evaluation and descriptors excluded)."""
-    t = {k: sum(r["timings"].get(k, 0.0) for r in rows)
+    t = {k: sum(r.timings.get(k, 0.0) for r in rows)
          for k in ("evaluate", "describe", "variation", "archive", "checkpoint", "search",
                    "tournament_evaluate", "tournament_describe")}
     p = {k: phases.get(k, 0.0) for k in ("_start", "_bootstrap", "run", "finish",
@@ -128,7 +129,7 @@ def main() -> None:
     parts: dict[str, list[float]] = {}
     for r in range(args.repeats):
         rows, phases = one_run(args.budget, seed=r)
-        n = sum(row["evaluations"] for row in rows)
+        n = sum(row.evaluations for row in rows)
         got = overhead_parts(rows, phases)
         for key, seconds in got.items():
             parts.setdefault(key, []).append(seconds / n * 1e6)

@@ -47,26 +47,26 @@ def test_replaying_gives_the_stored_fitness_of_every_tournament_duel(store):
     replayer = Replayer.from_store(store)
     for g in (1, 2):
         for d in store.duels(g):
-            o = replayer.play(d["red_id"], d["blue_id"])
-            assert (o.fitness_red, o.fitness_blue) == (d["fitness_red"], d["fitness_blue"])
+            o = replayer.play(d.red_id, d.blue_id)
+            assert (o.fitness_red, o.fitness_blue) == (d.fitness_red, d.fitness_blue)
 
 
 def test_render_duel_is_deterministic_and_has_one_frame_per_step(store):
     d = last_duels(store)[0]
-    frames = render_duel(store, d["red_id"], d["blue_id"])
-    again = render_duel(store, d["red_id"], d["blue_id"])
+    frames = render_duel(store, d.red_id, d.blue_id)
+    again = render_duel(store, d.red_id, d.blue_id)
     assert frames.shape == (10, 64, 64, 3) and frames.dtype == np.uint8  # blotto: 10 steps
     assert np.array_equal(frames, again)
     assert frames.std() > 0  # not a blank image
-    some = render_duel(store, d["red_id"], d["blue_id"], steps=[1, 5, 10])
+    some = render_duel(store, d.red_id, d.blue_id, steps=[1, 5, 10])
     assert np.array_equal(some, frames[[0, 4, 9]])
 
 
 def test_different_duels_look_different(store):
     duels = last_duels(store)
-    a = render_duel(store, duels[0]["red_id"], duels[0]["blue_id"])
-    pair = next(d for d in duels if d["red_id"] != duels[0]["red_id"])
-    b = render_duel(store, pair["red_id"], pair["blue_id"])
+    a = render_duel(store, duels[0].red_id, duels[0].blue_id)
+    pair = next(d for d in duels if d.red_id != duels[0].red_id)
+    b = render_duel(store, pair.red_id, pair.blue_id)
     assert not np.array_equal(a, b)
 
 
@@ -76,12 +76,12 @@ def test_replay_needs_nothing_from_the_run_process(run_dir, store, tmp_path):
     out = tmp_path / "duel.gif"
     env = {**os.environ, "GAME_LOAD_PLUGINS": "game-blotto"}
     done = subprocess.run(
-        [sys.executable, "-m", "game", "replay", str(run_dir), "--red", str(d["red_id"]),
-         "--blue", str(d["blue_id"]), "--out", str(out)],
+        [sys.executable, "-m", "game", "replay", str(run_dir), "--red", str(d.red_id),
+         "--blue", str(d.blue_id), "--out", str(out)],
         capture_output=True, text=True, env=env, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert f"fitness red {d['fitness_red']:.4g}, blue {d['fitness_blue']:.4g}" in done.stdout
-    here = render_duel(store, d["red_id"], d["blue_id"])
+    assert f"fitness red {d.fitness_red:.4g}, blue {d.fitness_blue:.4g}" in done.stdout
+    here = render_duel(store, d.red_id, d.blue_id)
     assert np.array_equal(iio.imread(out, index=None), _merge_repeats(here))
 
 
@@ -154,7 +154,7 @@ def test_bad_frames_and_fps_are_refused(tmp_path):
 def test_out_of_range_steps_are_refused(store):
     d = last_duels(store)[0]
     with pytest.raises(ReplayError, match=r"timestep 11 is out of range; duels have steps 1..10"):
-        render_duel(store, d["red_id"], d["blue_id"], steps=[1, 11])
+        render_duel(store, d.red_id, d.blue_id, steps=[1, 11])
 
 
 # -- the command ---------------------------------------------------------------------------
@@ -176,7 +176,7 @@ def one_error_line(result, *fragments):
 def test_command_writes_the_video(run_dir, store, tmp_path):
     d = last_duels(store)[0]
     out = tmp_path / "duel.mp4"
-    result = invoke(run_dir, "--red", d["red_id"], "--blue", d["blue_id"], "--out", out,
+    result = invoke(run_dir, "--red", d.red_id, "--blue", d.blue_id, "--out", out,
                     "--fps", 5, "--scale", 3)
     assert result.exit_code == 0, result.output
     assert "10 frames of 192x192 at 5 fps" in result.output
@@ -185,7 +185,7 @@ def test_command_writes_the_video(run_dir, store, tmp_path):
 
 def test_errors_are_one_line(run_dir, store, tmp_path):
     d = last_duels(store)[0]
-    red, blue = d["red_id"], d["blue_id"]
+    red, blue = d.red_id, d.blue_id
     gif = tmp_path / "x.gif"
     one_error_line(invoke(tmp_path / "nothing", "--red", red, "--blue", blue, "--out", gif),
                    "no run found")
@@ -207,7 +207,7 @@ def test_a_domain_without_renderer_says_so(tmp_path):
     s = make_run(directory, n_gen=1, components={"renderer": None})
     d = s.duels(1)[0]
     s.close()
-    line = one_error_line(invoke(directory, "--red", d["red_id"], "--blue", d["blue_id"],
+    line = one_error_line(invoke(directory, "--red", d.red_id, "--blue", d.blue_id,
                                  "--out", tmp_path / "x.gif"))
     assert line == ("Error: domain 'blotto' has no renderer, so its duels cannot be replayed "
                     "as video")
@@ -217,5 +217,5 @@ def test_a_run_whose_plugin_is_not_installed_says_so(run_dir, store, tmp_path, m
     d = last_duels(store)[0]
     monkeypatch.setenv("GAME_LOAD_PLUGINS", "")
     plugins.reset()
-    one_error_line(invoke(run_dir, "--red", d["red_id"], "--blue", d["blue_id"], "--out",
+    one_error_line(invoke(run_dir, "--red", d.red_id, "--blue", d.blue_id, "--out",
                           tmp_path / "x.gif"), "blotto")

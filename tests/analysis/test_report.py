@@ -145,14 +145,14 @@ def test_duels_are_the_best_for_each_side_and_the_most_even(runs, seed0):
     raw = seed0[2]
     duels = Page(raw).section(raw, "duels")
     g = store.conn.execute("SELECT MAX(generation) FROM tournament").fetchone()[0]
-    stored = [d for d in store.duels(g) if d["valid"]]
+    stored = [d for d in store.duels(g) if d.valid]
     found = [(int(r), int(b)) for r, b in re.findall(r"--red (\d+) --blue (\d+)", duels)]
-    by_pair = {(d["red_id"], d["blue_id"]): d for d in stored}
+    by_pair = {(d.red_id, d.blue_id): d for d in stored}
     red_best, blue_best, even = (by_pair[p] for p in found)
-    margin = [d["fitness_red"] - d["fitness_blue"] for d in stored]
-    assert red_best["fitness_red"] - red_best["fitness_blue"] == max(margin)
-    assert blue_best["fitness_red"] - blue_best["fitness_blue"] == min(margin)
-    assert abs(even["fitness_red"] - even["fitness_blue"]) == min(abs(m) for m in margin)
+    margin = [d.fitness_red - d.fitness_blue for d in stored]
+    assert red_best.fitness_red - red_best.fitness_blue == max(margin)
+    assert blue_best.fitness_red - blue_best.fitness_blue == min(margin)
+    assert abs(even.fitness_red - even.fitness_blue) == min(abs(m) for m in margin)
     store.close()
 
 
@@ -161,15 +161,15 @@ def test_lineage_goes_from_the_best_final_task_to_a_random_origin(runs, seed0):
     analysis = store.meta("analysis")
     raw = seed0[2]
     lineage = Page(raw).section(raw, "lineage")
-    last = max(r["generation"] for r in store.generation_rows())
+    last = max(r.generation for r in store.generation_rows())
     best = max(store.tasks(last), key=lambda t: analysis["ratings"][str(t)])
     rows = re.findall(r"<tr><td>(\d+)</td><td class=\"(red|blue)\">\w+</td><td>(\d+)</td>"
                       r"<td>([^<]*)</td>", lineage)
     assert int(rows[0][0]) == best
-    assert rows[-1][3] == "random" and store.solution(int(rows[-1][0]))["parents"] == []
+    assert rows[-1][3] == "random" and store.solution(int(rows[-1][0])).parents == ()
     for (child, *_), (parent, *_) in zip(rows, rows[1:], strict=False):
-        assert int(parent) == store.solution(int(child))["parents"][0]
-    assert {side for _, side, _, _ in rows} == {store.solution(best)["side"]}
+        assert int(parent) == store.solution(int(child)).parents[0]
+    assert {side for _, side, _, _ in rows} == {store.solution(best).side}
     store.close()
 
 
@@ -178,7 +178,7 @@ def test_a_two_dimensional_descriptor_gets_an_archive_heat_map(runs):
     raw, page = check_links(build_report(store))
     archive = page.section(raw, "archive")
     assert '<img class="plot" src="archive.png"' in archive
-    last_red = max(r["generation"] for r in store.generation_rows() if r["side"] == "red")
+    last_red = max(r.generation for r in store.generation_rows() if r.side == "red")
     n = len(store.elites(last_red))
     assert f"eneration {last_red} (red): {n} elites" in archive
     with Image.open(store.path.parent / "report" / "archive.png") as im:

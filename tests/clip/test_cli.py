@@ -23,7 +23,7 @@ def _elite_behaviours(out):
         rows = [e for g in (1, 2) for e in store.elites(g)]
     finally:
         store.close()
-    return config, np.stack([r[5] for r in rows])
+    return config, np.stack([r.behaviour for r in rows])
 
 
 def _check_run(out, n_frames, dim):
@@ -57,7 +57,7 @@ def test_run_with_the_offline_efficientnet_lite0(clip_plugins, tmp_path):
     assert result.exit_code == 0, result.output
     store = RunStore.open(out)
     try:
-        behaviours = np.stack([e[5] for e in store.elites(1)])
+        behaviours = np.stack([e.behaviour for e in store.elites(1)])
     finally:
         store.close()
     assert behaviours.shape[1] == 2 * 1280

@@ -167,7 +167,7 @@ def test_a_hub_id_is_loaded_from_the_hugging_face_cache_without_network(tmp_path
         elites = store.elites(1)
     finally:
         store.close()
-    assert elites and all(e[5].shape == (2 * tiny_vision["projection_dim"],) for e in elites)
+    assert elites and all(e.behaviour.shape == (2 * tiny_vision["projection_dim"],) for e in elites)
 
 
 def test_the_plugin_sets_a_passive_omp_wait_policy_unless_one_is_set():

@@ -205,7 +205,7 @@ def test_analyze_plays_every_pair_reuses_the_runs_duels_and_is_stored(tmp_path):
     # the run's own tournament of generation 2 (Blue's new tasks vs Red's) is among them
     played = {(r, b): f for r, b, f in rows}
     for d in store.duels(2):
-        assert played[(d["red_id"], d["blue_id"])] == d["fitness_red"]
+        assert played[(d.red_id, d.blue_id)] == d.fitness_red
     assert store.meta("analysis")["elo"] == result["elo"]
     assert set(result["ratings"]) == {str(i) for i in red | blue}
     for side in ("red", "blue"):
@@ -265,12 +265,12 @@ def test_lineage_goes_back_to_random_origins(tmp_path):
     store = make_run(tmp_path)
     best = store.tasks(4)[0]
     rows = ancestry(store, best)
-    assert rows[0]["id"] == best and rows[0]["generation"] == 4
-    ids = {r["id"] for r in rows}
-    assert all(set(r["parents"]) <= ids for r in rows)
-    origins = [r for r in rows if not r["parents"]]
-    assert origins and all(r["genome"] for r in origins)
-    assert max(r["generation"] for r in rows) == 4 and min(r["generation"] for r in rows) < 4
+    assert rows[0].id == best and rows[0].generation == 4
+    ids = {r.id for r in rows}
+    assert all(set(r.parents) <= ids for r in rows)
+    origins = [r for r in rows if not r.parents]
+    assert origins and all(r.genome for r in origins)
+    assert max(r.generation for r in rows) == 4 and min(r.generation for r in rows) < 4
     with pytest.raises(AnalysisError, match="solution 999999 does not exist in this run"):
         ancestry(store, 999999)
 

@@ -26,16 +26,16 @@ def run(tmp_path, name, presets=(), executor="serial", **core):
 def test_mtmb_me_of_a_game_configuration_spends_its_total_half_per_side(tmp_path):
     store = run(tmp_path, "mtmb", ("mtmb-me",))
     rows = store.generation_rows()
-    assert [(r["generation"], r["side"], r["phase"]) for r in rows] == [
+    assert [(r.generation, r.side, r.phase) for r in rows] == [
         (0, "blue", "done"), (1, "red", "done"), (2, "red", "done"), (3, "blue", "done")]
     # exactly the GAME run's n_gen x budget new evaluations, half per side
-    assert [r["evaluations"] for r in rows] == [0, 128, 0, 128]
-    assert sum(r["evaluations"] for r in rows) == 4 * 64
+    assert [r.evaluations for r in rows] == [0, 128, 0, 128]
+    assert sum(r.evaluations for r in rows) == 4 * 64
     # no bootstrap: the one-sided generations never see each other
-    assert [r["bootstrap"] for r in rows] == [0, 0, 0, 0]
+    assert [r.bootstrap for r in rows] == [0, 0, 0, 0]
     # the GAME run of the same configuration spends the same total
     game = run(tmp_path, "game")
-    assert sum(r["evaluations"] for r in game.generation_rows()) == 4 * 64
+    assert sum(r.evaluations for r in game.generation_rows()) == 4 * 64
 
 
 def test_both_sides_evolve_only_against_random_opponents(tmp_path):
@@ -49,23 +49,23 @@ def test_both_sides_evolve_only_against_random_opponents(tmp_path):
         expected = [space.to_json(space.sample(rng, side)) for _ in tasks]
         for sid, genome in zip(tasks, expected, strict=True):
             row = store.solution(sid)
-            assert (row["side"], row["generation"], row["parents"]) == (side, generation, [])
-            assert np.allclose(row["genome"], genome)
+            assert (row.side, row.generation, row.parents) == (side, generation, ())
+            assert np.allclose(row.genome, genome)
         assert not store.elites(generation) and store.tournament_count(generation) == 0
     for generation, side, opponents in ((1, "red", 0), (3, "blue", 2)):
         # the evolved side's tasks exist, of its side
         tasks = store.tasks(generation)
-        assert tasks and {store.solution(t)["side"] for t in tasks} == {side}
+        assert tasks and {store.solution(t).side for t in tasks} == {side}
         # every duel of its search and its tournament is against its random opponents
         n_eval = store.conn.execute("SELECT COUNT(*), MAX(task) FROM evaluations WHERE "
                                     "generation = ?", (generation,)).fetchone()
         assert n_eval[0] == 128 and n_eval[1] < 6
-        theirs = "blue_id" if side == "red" else "red_id"
-        assert {d[theirs] for d in store.duels(generation)} == set(store.tasks(opponents))
+        theirs = {d.blue_id if side == "red" else d.red_id for d in store.duels(generation)}
+        assert theirs == set(store.tasks(opponents))
     # Blue never met Red's evolved solutions: its generation's duels hold no Red of generation 1
     red_evolved = {sid for (sid,) in store.conn.execute(
         "SELECT id FROM solutions WHERE generation = 1")}
-    assert not red_evolved & {d["red_id"] for d in store.duels(3)}
+    assert not red_evolved & {d.red_id for d in store.duels(3)}
 
 
 def test_analyze_rates_both_sides_evolved_generations_not_their_opponents(tmp_path):
@@ -106,20 +106,20 @@ def test_me_evolves_each_side_once_against_the_other_sides_fixed_opponent(tmp_pa
     store = run(tmp_path, "me", ("me",), n_task=1, init_tasks="fixed",
                 components={"search_space": "blotto-fixed"})
     rows = store.generation_rows()
-    assert [(r["side"], r["evaluations"]) for r in rows] == [
+    assert [(r.side, r.evaluations) for r in rows] == [
         ("blue", 0), ("red", 128), ("red", 0), ("blue", 128)]
     # one task per side: the other side's named genome
     (blue_fixed,), (red_fixed,) = store.tasks(0), store.tasks(2)
-    assert store.solution(blue_fixed)["genome"][0] == pytest.approx(0.2)
-    assert store.solution(red_fixed)["genome"][0] == pytest.approx(0.6)
-    assert store.solution(red_fixed)["side"] == "red"
+    assert store.solution(blue_fixed).genome[0] == pytest.approx(0.2)
+    assert store.solution(red_fixed).genome[0] == pytest.approx(0.6)
+    assert store.solution(red_fixed).side == "red"
     # both sides evolved: one archive each (task 0, the fixed opponent), one task chosen
     for generation, side in ((1, "red"), (3, "blue")):
-        assert {task for task, *_ in store.elites(generation)} == {0}
+        assert {e.task for e in store.elites(generation)} == {0}
         assert len(store.tasks(generation)) == 1
-        assert store.solution(store.tasks(generation)[0])["side"] == side
-    assert {d["blue_id"] for d in store.duels(1)} == {blue_fixed}
-    assert {d["red_id"] for d in store.duels(3)} == {red_fixed}
+        assert store.solution(store.tasks(generation)[0]).side == side
+    assert {d.blue_id for d in store.duels(1)} == {blue_fixed}
+    assert {d.red_id for d in store.duels(3)} == {red_fixed}
 
 
 def test_compare_takes_game_mtmb_me_and_me_runs_of_one_match_up(tmp_path):
@@ -167,7 +167,7 @@ def test_an_interrupted_each_once_run_resumes_exactly(tmp_path):
             with pytest.raises(Crash):
                 Game(config, store, executor="crashing-once").run()
             last = store.generation_rows()[-1]
-            assert (last["generation"], last["phase"]) == phase
+            assert (last.generation, last.phase) == phase
             calls["limit"] = -1
             Game(config, RunStore.open(directory), executor="crashing-once").run()
             assert content(RunStore.open(directory)) == reference
@@ -178,14 +178,14 @@ def test_an_interrupted_each_once_run_resumes_exactly(tmp_path):
 def test_the_red_and_blue_halves_run_alone(tmp_path):
     both = content(run(tmp_path, "both", ("mtmb-me",), seed=2))
     red = run(tmp_path, "red", sides="red", seed=2)
-    assert [(r["side"], r["evaluations"]) for r in red.generation_rows()] == [
+    assert [(r.side, r.evaluations) for r in red.generation_rows()] == [
         ("blue", 0), ("red", 128)]
     # the same seeds: the Red run is the Red half of the each-once run
     mine = content(red)
     assert mine["tournament"] == both["tournament"][:len(mine["tournament"])]
     assert mine["elites"] == [e for e in both["elites"] if e[0] == 1]
     blue = run(tmp_path, "blue", sides="blue")
-    assert [(r["side"], r["evaluations"]) for r in blue.generation_rows()] == [
+    assert [(r.side, r.evaluations) for r in blue.generation_rows()] == [
         ("red", 0), ("blue", 128)]
     # one evolved side: its analysis also takes the opponents it was evolved against
     assert analyze(blue)["generations"] == {"red": [0], "blue": [1]}

@@ -40,12 +40,12 @@ def test_same_result_with_any_executor_and_worker_count(tmp_path):
 def test_sides_alternate_and_tasks_come_from_the_evolved_side(tmp_path):
     store = run(tmp_path, n_gen=3)
     rows = store.generation_rows()
-    assert [r["side"] for r in rows] == ["blue", "red", "blue", "red"]
+    assert [r.side for r in rows] == ["blue", "red", "blue", "red"]
     assert [side_of(g) for g in range(4)] == ["blue", "red", "blue", "red"]
     for g in range(4):
         tasks = store.tasks(g)
         assert len(tasks) == 10 and len(set(tasks)) == 10
-        assert {store.solution(t)["side"] for t in tasks} == {rows[g]["side"]}
+        assert {store.solution(t).side for t in tasks} == {rows[g].side}
     # generation 0: the random Blue tasks, created before anything else
     assert store.tasks(0) == list(range(10))
 
@@ -54,13 +54,13 @@ def test_budget_counts_only_new_evaluations_and_tournament_is_new_vs_previous(tm
     store = run(tmp_path, n_gen=2, budget=150)
     for g in (1, 2):
         row = store.generation_rows()[g]
-        assert row["evaluations"] == 150
+        assert row.evaluations == 150
         duels = store.duels(g)
         new, previous = store.tasks(g), store.tasks(g - 1)
         assert len(duels) == len(new) * len(previous)
-        mine = "red_id" if row["side"] == "red" else "blue_id"
-        theirs = "blue_id" if row["side"] == "red" else "red_id"
-        assert {(d[mine], d[theirs]) for d in duels} == {(a, b) for a in new for b in previous}
+        pairs = {(d.red_id, d.blue_id) if row.side == "red" else (d.blue_id, d.red_id)
+                 for d in duels}
+        assert pairs == {(a, b) for a in new for b in previous}
     # solution ids are allocated for every candidate: 10 initial + 150 per generation
     assert store.meta("next_id") == 10 + 2 * 150
 
@@ -69,17 +69,17 @@ def test_bootstrap_inserts_the_previous_tournament(tmp_path):
     with_bootstrap = run(tmp_path, "on", n_gen=2)
     without = run(tmp_path, "off", n_gen=2, presets=("no-bootstrap",))
     gen2 = with_bootstrap.generation_rows()[2]
-    assert gen2["bootstrap"] > 0  # the generation-0 tasks re-entered generation 2's archives
-    assert without.generation_rows()[2]["bootstrap"] == 0
-    assert with_bootstrap.generation_rows()[1]["bootstrap"] == 0  # no tournament before gen 1
+    assert gen2.bootstrap > 0  # the generation-0 tasks re-entered generation 2's archives
+    assert without.generation_rows()[2].bootstrap == 0
+    assert with_bootstrap.generation_rows()[1].bootstrap == 0  # no tournament before gen 1
     # the bootstrapped candidates are the previous Blue tasks, with the tournament's fitness
     elites = with_bootstrap.elites(2)
     old = set(with_bootstrap.tasks(0))
-    duels = {(d["blue_id"], d["red_id"]): d for d in with_bootstrap.duels(1)}
+    duels = {(d.blue_id, d.red_id): d for d in with_bootstrap.duels(1)}
     tasks2 = with_bootstrap.tasks(1)
-    kept = [(t, sid, f) for t, _, sid, f, _, _ in elites if sid in old]
-    for task, sid, fitness in kept:
-        assert fitness == duels[(sid, tasks2[task])]["fitness_blue"]
+    kept = [e for e in elites if e.solution_id in old]
+    for e in kept:
+        assert e.fitness == duels[(e.solution_id, tasks2[e.task])].fitness_blue
 
 
 def test_candidates_are_random_until_n_init_elites_then_varied(tmp_path):
@@ -155,7 +155,7 @@ def test_stored_solutions_carry_full_lineage(tmp_path):
             while stack:
                 row = store.solution(stack.pop())
                 assert row is not None, "an ancestor of a task is missing from the store"
-                stack.extend(row["parents"])
+                stack.extend(row.parents)
 
 
 @pytest.mark.parametrize("preset", sorted(PRESETS))
@@ -171,7 +171,7 @@ def test_every_preset_runs(tmp_path, preset):
 
 def test_quality_only_keeps_one_elite_per_task(tmp_path):
     store = run(tmp_path, presets=("quality-only",), n_gen=1)
-    cells = {(t, c) for t, c, *_ in store.elites(1)}
+    cells = {(e.task, e.cell) for e in store.elites(1)}
     assert {c for _, c in cells} == {0} and len(cells) == 10
 
 
@@ -249,10 +249,10 @@ def test_a_short_task_set_is_written_to_the_run_log(tmp_path):
     # one cell per task and a tiny budget: the bootstrap puts the same generation-0 solutions
     # into many archives, so generation 2 has fewer distinct elites than tasks
     store = run(tmp_path, n_gen=2, n_cell=1, budget=3, n_init=1)
-    distinct = {sid for _, _, sid, *_ in store.elites(2)}
+    distinct = {e.solution_id for e in store.elites(2)}
     assert len(distinct) < 10
     assert sorted(store.tasks(2)) == sorted(distinct)
-    log = [m for g, m in store.events() if g == 2]
+    log = [e.message for e in store.events() if e.generation == 2]
     assert f"only {len(distinct)} distinct elites: the next generation has {len(distinct)} " \
            "tasks instead of 10" in log
 
@@ -302,16 +302,16 @@ def flaky():
 def test_invalid_outcomes_are_counted_and_never_inserted(tmp_path, flaky):
     store = run(tmp_path, n_gen=1, budget=300, components={"evaluator": "flaky"}, store_all=True)
     row = store.generation_rows()[1]
-    assert row["evaluations"] == 300
-    assert row["invalid"] > 0
-    assert row["summary"]["invalid_reasons"] == {"blew up": row["invalid"]}
+    assert row.evaluations == 300
+    assert row.invalid > 0
+    assert row.summary["invalid_reasons"] == {"blew up": row.invalid}
     invalid = {sid for sid, v in store.conn.execute(
         "SELECT solution_id, valid FROM evaluations") if not v}
-    assert len(invalid) == row["invalid"]
-    elite_ids = {sid for _, _, sid, *_ in store.elites(1)}
+    assert len(invalid) == row.invalid
+    elite_ids = {e.solution_id for e in store.elites(1)}
     assert not invalid & elite_ids
     for sid in elite_ids:
-        assert store.solution(sid)["genome"][0] <= 0.6
+        assert store.solution(sid).genome[0] <= 0.6
 
 
 def test_progress_is_reported(tmp_path):
@@ -369,7 +369,7 @@ def test_a_crash_inside_a_generation_resumes_exactly_with_every_archive(tmp_path
         with pytest.raises(Crash):
             Game(config, store, executor="crashing").run()
         # the crash came inside generation 2's search, after some of its checkpoints
-        assert store.generation_rows()[-1]["phase"] == "search"
+        assert store.generation_rows()[-1].phase == "search"
         assert store.load_checkpoint(2)["evaluations"] >= 24
         calls["limit"] = -1
         Game(config, RunStore.open(tmp_path / "crashed"), executor="crashing").run()
@@ -401,9 +401,9 @@ def test_init_tasks_plays_generation_one_against_the_named_genomes(tmp_path, nam
     store = run(tmp_path, n_gen=1, n_task=1, init_tasks="even",
                 components={"search_space": "blotto-named"})
     assert store.tasks(0) == [0]
-    assert store.solution(0)["genome"] == [0.2] * 5
+    assert store.solution(0).genome == [0.2] * 5
     # the one Red archive faced the even allocation: every elite's duel was against task 0
-    assert {task for task, *_ in store.elites(1)} == {0}
+    assert {e.task for e in store.elites(1)} == {0}
     assert len(store.generation_rows()) == 2
 
 
@@ -426,13 +426,13 @@ def test_a_per_side_descriptor_gives_each_side_its_own_part(tmp_path):
     for generation in (1, 2, 3):
         elites = store.elites(generation)
         assert elites
-        genomes = store.genomes([sid for _, _, sid, *_ in elites])
-        for _, _, sid, _, _, behaviour in elites:
-            assert behaviour.shape == (5,)
-            np.testing.assert_allclose(behaviour, genomes[sid], atol=1e-6)
+        genomes = store.genomes([e.solution_id for e in elites])
+        for e in elites:
+            assert e.behaviour.shape == (5,)
+            np.testing.assert_allclose(e.behaviour, genomes[e.solution_id], atol=1e-6)
     # the tournament keeps each duel's whole behaviour, both halves
-    duel = next(d for d in store.duels(1) if d["valid"])
-    assert duel["behaviour"].shape == (10,)
+    duel = next(d for d in store.duels(1) if d.valid)
+    assert duel.behaviour.shape == (10,)
     from game.config import ConfigError, build
 
     with pytest.raises(ConfigError, match="margins has an odd length"):

@@ -233,13 +233,13 @@ def test_an_evaluator_that_raises_invalid_turns_the_raising_duels_into_invalid_o
     store = RunStore.open(out)
     try:
         row = store.generation_rows()[1]
-        elite_ids = {sid for _, _, sid, *_ in store.elites(1)}
-        genomes = [store.solution(sid)["genome"] for sid in elite_ids]
+        elite_ids = {e.solution_id for e in store.elites(1)}
+        genomes = [store.solution(sid).genome for sid in elite_ids]
     finally:
         store.close()
-    assert row["evaluations"] == 200 and row["invalid"] > 0
-    assert row["summary"]["invalid_reasons"] == {
-        "evaluator raised ValueError: too much on field 0": row["invalid"]}
+    assert row.evaluations == 200 and row.invalid > 0
+    assert row.summary["invalid_reasons"] == {
+        "evaluator raised ValueError: too much on field 0": row.invalid}
     # the duels that did not raise were played as in a batch: the elites are all valid ones
     assert genomes and all(g[0] <= 0.6 for g in genomes)
 

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from game.cli import cli
+from game.rows import SolutionRow
 from game.store import RunStore, StoreError, dump_state, load_state
 from game.testing import run_content
 
@@ -251,7 +252,7 @@ def test_a_paused_writer_keeps_its_run_and_a_second_one_is_refused(tmp_path):
 def test_a_stale_writer_cannot_move_the_run_back(tmp_path):
     # two writers in one process share the lock: what a writer that bypassed it could do
     a = RunStore.create(tmp_path / "run", {"config": {"plugin": "blotto"}})
-    a.initial_tasks("blue", [(0, "blue", 0, "[]", "[]", 1.0, "d")], [0], 1)
+    a.initial_tasks("blue", [SolutionRow(0, "blue", 0, [], (), 1.0, "d")], [0], 1)
     state = {"rng": np.random.default_rng(0).bit_generator.state, "evaluations": 0,
              "next_id": 1, "inserts": 0, "invalid": 0, "bootstrap": 0, "invalid_reasons": {},
              "timings": {}}

@@ -12,9 +12,9 @@ def test_game_and_its_me_baseline_of_one_match_up_compare(hearthbreaker, tmp_pat
     game = make_run(tmp_path / "game", "hearthbreaker", (), n_task=5, n_cell=5, **small)
     me = make_run(tmp_path / "me", "hearthbreaker", ("me",), n_cell=50, **small)
     rows = me.generation_rows()
-    assert [(r["side"], r["evaluations"]) for r in rows] == [
+    assert [(r.side, r.evaluations) for r in rows] == [
         ("blue", 0), ("red", 200), ("red", 0), ("blue", 200)]
-    assert sum(r["evaluations"] for r in game.generation_rows()) == 400
+    assert sum(r.evaluations for r in game.generation_rows()) == 400
     assert analyze(me)["generations"] == {"red": [1], "blue": [3]}
     result = compare([game, me], ["game", "me"], top=3)
     assert [row["run"] for row in result["table"]] == ["game", "me"]

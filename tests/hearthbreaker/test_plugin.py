@@ -91,7 +91,7 @@ def test_a_small_run_completes_and_its_decks_export_as_deck_codes(hearthbreaker,
     try:
         elites = store.elites(2)
         assert elites and store.meta("status") == "done"
-        sid = elites[0][2]
+        sid = elites[0].solution_id
     finally:
         store.close()
     out = invoke(hb_cli, "deck", str(tmp_path / "run"), str(sid)).output.splitlines()
@@ -111,8 +111,8 @@ def test_the_me_baseline_plays_against_the_starting_deck(hearthbreaker, tmp_path
         genome = store.genomes([task])[task]
         space = build(resolve("hearthbreaker")).search_space
         assert space.from_json(genome) == starting_deck("warlock")
-        evolved = [r["generation"] for r in store.generation_rows()
-                   if store.elites(r["generation"])]
+        evolved = [r.generation for r in store.generation_rows()
+                   if store.elites(r.generation)]
         # a schedule that evolves Blue too (the core's sides = each-once) plays Blue against
         # Red's starting deck: its generation 2 tasks
         if 3 in evolved:
@@ -170,9 +170,9 @@ def test_each_sides_archives_hold_its_own_decks_mana_curve(hearthbreaker, tmp_pa
         space = build(resolve("hearthbreaker")).search_space
         for generation in (1, 2):
             elites = store.elites(generation)
-            genomes = store.genomes([sid for _, _, sid, *_ in elites])
-            for _, _, sid, _, _, behaviour in elites:
-                mean, std, _ = deck_stats(space.from_json(genomes[sid]))
-                np.testing.assert_allclose(behaviour, np.array([mean, std]) / 10, rtol=1e-5)
+            genomes = store.genomes([e.solution_id for e in elites])
+            for e in elites:
+                mean, std, _ = deck_stats(space.from_json(genomes[e.solution_id]))
+                np.testing.assert_allclose(e.behaviour, np.array([mean, std]) / 10, rtol=1e-5)
     finally:
         store.close()

@@ -176,7 +176,7 @@ class Game:
 
     def _run(self, ctx: Context) -> None:
         cfg, store = self.config, self.store
-        rows = {r["generation"]: r for r in store.generation_rows()}
+        rows = {r.generation: r for r in store.generation_rows()}
         try:
             ctx.next_id = store.meta("next_id")
         except KeyError:
@@ -184,7 +184,7 @@ class Game:
         for step in schedule(cfg):
             generation, side = step.generation, step.side
             row = rows.get(generation)
-            if row is not None and row["phase"] == "done":
+            if row is not None and row.phase == "done":
                 continue
             if not step.evolve:
                 self._opponents(ctx, generation, side)
@@ -199,7 +199,7 @@ class Game:
             self._load_genomes(ctx, previous)
             if generation >= 2:
                 self._load_genomes(ctx, store.tasks(generation - 2))
-            if row is None or row["phase"] == "search":
+            if row is None or row.phase == "search":
                 if row is not None:  # resuming inside the search: its solutions so far
                     space = ctx.comps.search_space
                     for sid, genome in store.decode_genomes(space,
@@ -256,9 +256,8 @@ class Game:
                 timings,
             )
             ordered = [(mine, theirs) if side == RED else (theirs, mine) for mine, theirs in batch]
-            rows = [(start + n, *row) for n, row in
-                    enumerate(duel_rows(ordered, outcomes, valid, behaviours))]
-            store.add_duels(generation, rows)
+            store.add_duels(generation, duel_rows(ordered, outcomes, valid, behaviours),
+                            start=start)
             self.reporter.update_tournament(start + len(batch))
         timings["tournament"] = time.perf_counter() - t_start
         store.finish_generation(generation, {f"tournament_{k}" if k != "tournament" else k:

@@ -1,7 +1,8 @@
-"""Value types shared by every part of GAME: sides, matchups, outcomes, solutions.
+"""Value types shared by every part of GAME: sides, matchups, outcomes.
 
 Everything here is an ``attrs`` class, frozen where it can be. Genomes are whatever a domain's
-search space defines (any picklable value); phenotypes are what its evaluator plays.
+search space defines (any picklable value); phenotypes are what its evaluator plays. A stored
+solution (id, side, generation, serialised genome, parents) is :class:`game.rows.SolutionRow`.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ BLUE: Side = "blue"
 SIDES: tuple[Side, Side] = (RED, BLUE)
 
 #: Features longer than this (numbers per feature) are not stored with tournament duels
-#: (:func:`game.evaluation.features_json`); the memory estimate counts them up to it.
+#: (:func:`game.evaluation.stored_features`); the memory estimate counts them up to it.
 MAX_STORED_FEATURE = 256
 
 
@@ -71,25 +72,6 @@ class Outcome:
     def invalid(cls, reason: str, **kwargs: Any) -> Outcome:
         """An invalid outcome with zero fitness for both sides and its reason."""
         return cls(0.0, 0.0, valid=False, reason=reason, **kwargs)
-
-
-@attrs.frozen
-class Solution:
-    """A point of a side's search space, with where it came from.
-
-    Attributes:
-        id: unique within a run, assigned in creation order (deterministic).
-        side: the side it belongs to.
-        generation: the generation that created it (0: the initial random Blue tasks).
-        genome: the domain's genome.
-        parents: ids of the solutions it was varied from (empty for random ones).
-    """
-
-    id: int
-    side: Side
-    generation: int
-    genome: Any
-    parents: tuple[int, ...] = ()
 
 
 def to_jsonable(value: Any) -> Any:

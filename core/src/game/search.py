@@ -42,7 +42,8 @@ import numpy as np
 
 from .components import archive_dim, side_behaviours
 from .model import Side
-from .store import StoreError, blob, damaged
+from .rows import EliteRow, EvaluationRow, InsertRow, SolutionRow
+from .store import StoreError, damaged
 
 if TYPE_CHECKING:
     from .evaluation import Context
@@ -80,9 +81,9 @@ class GenerationSearch:
             # archive): the CVT archive's uniform centroids are made once per run
             seed=int(ctx.seed_sequence(0, ARCHIVE).generate_state(1)[0]),
         )
-        self.pending: list[tuple[Any, ...]] = []
-        self.pending_evals: list[tuple[Any, ...]] = []
-        self.pending_inserts: list[tuple[Any, ...]] = []
+        self.pending: list[SolutionRow] = []
+        self.pending_evals: list[EvaluationRow] = []
+        self.pending_inserts: list[InsertRow] = []
 
     # -- state -----------------------------------------------------------------------------
 
@@ -93,8 +94,10 @@ class GenerationSearch:
         """Remember the accepted inserts for the next checkpoint's replay log."""
         seq = self.counters["inserts"]
         for j in np.flatnonzero(status > 0):
-            self.pending_inserts.append((seq, int(task[j]), int(sid[j]), float(fitness[j]),
-                                         float(size[j]), blob(behaviour[j])))
+            # a copy: a view would keep the whole batch's behaviours until the checkpoint
+            self.pending_inserts.append(InsertRow(
+                self.generation, seq, int(task[j]), int(sid[j]), float(fitness[j]),
+                float(size[j]), np.array(behaviour[j], dtype=np.float32)))
             seq += 1
         self.counters["inserts"] = seq
 
@@ -140,20 +143,21 @@ class GenerationSearch:
         store = self.ctx.store
         rows = store.inserts(self.generation)
         n_task = len(self.task_ids)
-        for seq, (task, _, fitness, size, behaviour) in enumerate(rows):
-            if not (0 <= task < n_task and len(behaviour) == self.dim
-                    and np.isfinite([fitness, size]).all() and np.isfinite(behaviour).all()):
+        for seq, row in enumerate(rows):
+            if not (0 <= row.task < n_task and len(row.behaviour) == self.dim
+                    and np.isfinite([row.fitness, row.size]).all()
+                    and np.isfinite(row.behaviour).all()):
                 raise damaged(store.path, f"checkpointed insert {seq} of generation "
                               f"{self.generation} does not fit its archive of {n_task} tasks "
                               f"and {self.dim}-D behaviours")
         for start in range(0, len(rows), 1024):
             chunk = rows[start : start + 1024]
             status = self.archive.add(
-                np.array([r[0] for r in chunk], dtype=np.int64),
-                np.array([r[1] for r in chunk], dtype=np.int64),
-                np.array([r[2] for r in chunk], dtype=np.float64),
-                np.array([r[3] for r in chunk], dtype=np.float64),
-                np.stack([r[4] for r in chunk]),
+                np.array([r.task for r in chunk], dtype=np.int64),
+                np.array([r.solution_id for r in chunk], dtype=np.int64),
+                np.array([r.fitness for r in chunk], dtype=np.float64),
+                np.array([r.size for r in chunk], dtype=np.float64),
+                np.stack([r.behaviour for r in chunk]),
             )
             if not (status > 0).all():
                 raise StoreError(
@@ -169,22 +173,21 @@ class GenerationSearch:
         if not self.do_bootstrap:
             return
         where = {sid: i for i, sid in enumerate(self.task_ids)}
-        mine = "red_id" if self.side == "red" else "blue_id"
-        theirs = "blue_id" if self.side == "red" else "red_id"
+        red = self.side == "red"
         rows = [
             d for d in ctx.store.duels(self.generation - 1)
-            if d["valid"] and d["behaviour"] is not None and d[theirs] in where
+            if d.valid and d.behaviour is not None and (d.blue_id if red else d.red_id) in where
         ]
         if not rows:
             return
         space = ctx.comps.search_space
-        fit_key = "fitness_red" if self.side == "red" else "fitness_blue"
+        mine = [d.red_id if red else d.blue_id for d in rows]
         args = (
-            np.array([where[d[theirs]] for d in rows], dtype=np.int64),
-            np.array([d[mine] for d in rows], dtype=np.int64),
-            np.array([d[fit_key] for d in rows], dtype=np.float64),
-            np.array([space.size(ctx.genomes[d[mine]]) for d in rows], dtype=np.float64),
-            side_behaviours(ctx.comps.descriptor, np.stack([d["behaviour"] for d in rows]),
+            np.array([where[d.blue_id if red else d.red_id] for d in rows], dtype=np.int64),
+            np.array(mine, dtype=np.int64),
+            np.array([d.fitness_red if red else d.fitness_blue for d in rows], dtype=np.float64),
+            np.array([space.size(ctx.genomes[sid]) for sid in mine], dtype=np.float64),
+            side_behaviours(ctx.comps.descriptor, np.stack([d.behaviour for d in rows]),
                             self.side),
         )
         status = self.archive.add(*args)
@@ -246,9 +249,9 @@ class GenerationSearch:
                                                      genomes[j], parents[j]))
             if cfg.store_all:
                 self.pending_evals.extend(
-                    (self.generation, int(sids[j]), int(task_idx[j]),
-                     float(outcomes[j].fitness(self.side)), int(valid[j]), outcomes[j].reason,
-                     int(status[j]))
+                    EvaluationRow(self.generation, int(sids[j]), int(task_idx[j]),
+                                  float(outcomes[j].fitness(self.side)), bool(valid[j]),
+                                  outcomes[j].reason, int(status[j]))
                     for j in range(b)
                 )
             n_invalid = int(b - valid.sum())
@@ -282,7 +285,7 @@ class GenerationSearch:
             "selection": messages,
         }
         rows = [
-            (int(t), int(c), int(s), float(f), float(z), blob(b))
+            EliteRow(self.generation, int(t), int(c), int(s), float(f), float(z), b)
             for t, c, s, f, z, b in zip(elites.task, elites.cell, elites.solution_id,
                                         elites.fitness, elites.size, elites.behaviour,
                                         strict=True)

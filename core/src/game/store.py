@@ -8,7 +8,10 @@ always stored, since parents are drawn from archives), per-generation summaries
 (``checkpoints``: random state and counters; ``inserts``: the archive inserts accepted so
 far, replayed on resume, see :mod:`game.search`). Behaviours are float32 blobs
 (``numpy.frombuffer(blob, numpy.float32)``); genomes, parents, features and timings are JSON
-text. Frames are never stored: duels are deterministic, so they are re-rendered.
+text. Frames are never stored: duels are deterministic, so they are re-rendered. Rows cross
+this module's boundary as the frozen classes of :mod:`game.rows` (``SolutionRow``,
+``EliteRow``, ``DuelRow``...), JSON and blobs decoded once, never as tuples or dicts; a writer
+given anything else raises a one-line :class:`TypeError`.
 
 Crash safety: every write is one SQLite transaction, and the search writes its solutions only
 in the same transaction as the checkpoint that accounts for them, so a process killed at any
@@ -69,7 +72,18 @@ from urllib.parse import quote
 
 import numpy as np
 
+from .config import CORE_OPTIONS, ConfigError, _typed
 from .errors import StoreError  # noqa: F401 (re-exported)
+from .model import canonical_json
+from .rows import (
+    DuelRow,
+    EliteRow,
+    EvaluationRow,
+    EventRow,
+    GenerationRow,
+    InsertRow,
+    SolutionRow,
+)
 
 #: 2: checkpoints are JSON (1: pickled, refused since it could run code)
 SCHEMA_VERSION = 2
@@ -146,6 +160,33 @@ def unblob(data: bytes, where: Any = "the run store") -> np.ndarray:
         raise StoreError(f"{where}: the store is damaged (a behaviour holds {size} bytes, not "
                          "float32 values); restore it from a copy or run again")
     return np.frombuffer(data, dtype=np.float32).copy()
+
+
+def typed_rows(rows: Iterable[Any], cls: type, call: str) -> list[Any]:
+    """``rows`` as a list, refusing (:class:`TypeError`, one line) any that is not a ``cls``
+    of :mod:`game.rows`, e.g. a tuple built the way stores were written before."""
+    rows = list(rows)
+    for row in rows:
+        if not isinstance(row, cls):
+            raise TypeError(f"RunStore.{call} takes {cls.__name__} rows (game.rows), not "
+                            f"{type(row).__name__}")
+    return rows
+
+
+def solution_values(row: SolutionRow) -> tuple[Any, ...]:
+    """A :class:`SolutionRow` as the ``solutions`` table's values (genome and parents as
+    JSON text)."""
+    return (row.id, row.side, row.generation, canonical_json(row.genome),
+            json.dumps([int(p) for p in row.parents]), float(row.size), row.digest)
+
+
+def duel_values(row: DuelRow) -> tuple[Any, ...]:
+    """A :class:`DuelRow` as the values of the columns ``red_id`` to ``behaviour`` that the
+    ``tournament`` and ``analysis_duels`` tables share (features as JSON text, the behaviour
+    as a float32 blob or NULL)."""
+    return (row.red_id, row.blue_id, float(row.fitness_red), float(row.fitness_blue),
+            int(row.valid), row.reason, json.dumps(row.features, sort_keys=True),
+            None if row.behaviour is None else blob(row.behaviour))
 
 
 # -- checkpoint state as JSON (exact) ------------------------------------------------------
@@ -653,7 +694,6 @@ class RunStore:
     def _check_config_types(self, config: dict[str, Any]) -> None:
         """Refuse a stored config whose core settings have the wrong types (``n_gen="ten"``):
         only types, since a config a newer GAME wrote may hold keys and bounds this one lacks."""
-        from .config import CORE_OPTIONS, ConfigError, _typed
 
         for key, option in CORE_OPTIONS.items():
             if key in config:
@@ -735,6 +775,12 @@ class RunStore:
     def _unblob(self, data: Any) -> np.ndarray:
         return unblob(data, self.path)
 
+    def __enter__(self) -> RunStore:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
     def close(self) -> None:
         """Close the connection and release the directory's lock."""
         self.conn.close()
@@ -783,21 +829,21 @@ class RunStore:
                 "INSERT INTO events (generation, message) VALUES (?, ?)", (generation, message)
             )
 
-    def events(self) -> list[tuple[int | None, str]]:
+    def events(self) -> list[EventRow]:
         """All log lines in order."""
         rows = list(self.conn.execute("SELECT generation, message FROM events ORDER BY id"))
         for g, m in rows:
             if not (g is None or isinstance(g, int)) or not isinstance(m, str):
                 raise self._damaged("an event row holds the wrong types")
-        return rows
+        return [EventRow(g, m) for g, m in rows]
 
     # -- solutions -------------------------------------------------------------------------
 
-    def _insert_solutions(self, rows: Iterable[Sequence[Any]]) -> None:
+    def _insert_solutions(self, rows: Sequence[SolutionRow]) -> None:
         self.conn.executemany(
             "INSERT OR IGNORE INTO solutions (id, side, generation, genome, parents, size, digest)"
             " VALUES (?, ?, ?, ?, ?, ?, ?)",
-            rows,
+            [solution_values(row) for row in rows],
         )
 
     def genomes(self, ids: Iterable[int]) -> dict[int, Any]:
@@ -870,8 +916,8 @@ class RunStore:
             )
         }
 
-    def solution(self, sid: int) -> dict[str, Any] | None:
-        """One solution row as a dict (genome and parents decoded), or None."""
+    def solution(self, sid: int) -> SolutionRow | None:
+        """One solution (genome and parents decoded), or None."""
         row = self.conn.execute(
             "SELECT id, side, generation, genome, parents, size, digest FROM solutions"
             " WHERE id = ?",
@@ -879,20 +925,19 @@ class RunStore:
         ).fetchone()
         if row is None:
             return None
-        keys = ("id", "side", "generation", "genome", "parents", "size", "digest")
-        out = dict(zip(keys, row, strict=True))
-        out["genome"] = self._json(out["genome"], f"the genome of solution {sid}")
-        out["parents"] = self._json(out["parents"], f"the parents of solution {sid}")
-        if not isinstance(out["parents"], list) or not all(
-                isinstance(p, int) for p in out["parents"]):
+        id_, side, generation, genome, parents, size, digest = row
+        genome = self._json(genome, f"the genome of solution {sid}")
+        parents = self._json(parents, f"the parents of solution {sid}")
+        if not isinstance(parents, list) or not all(isinstance(p, int) for p in parents):
             raise self._damaged(f"the parents of solution {sid} are not a list of ids")
-        return out
+        return SolutionRow(id_, side, generation, genome, tuple(parents), size, digest)
 
     # -- generations -----------------------------------------------------------------------
 
     def begin_generation(self, generation: int, side: str, state: dict[str, Any],
-                         inserts: Sequence[Sequence[Any]]) -> None:
+                         inserts: Sequence[InsertRow]) -> None:
         """Record a generation's start and its first checkpoint (the bootstrap), atomically."""
+        inserts = self._typed_for(generation, inserts, InsertRow, "begin_generation")
         with self.conn:
             if self.conn.execute("SELECT 1 FROM generations WHERE generation = ?",
                                  (generation,)).fetchone():
@@ -904,36 +949,59 @@ class RunStore:
             )
             self._checkpoint(generation, state, [], [], inserts)
 
-    def generation_rows(self) -> list[dict[str, Any]]:
+    def generation_rows(self) -> list[GenerationRow]:
         """Every generation's row, in order, with JSON fields decoded."""
-        keys = ("generation", "side", "phase", "evaluations", "invalid", "bootstrap", "summary",
-                "timings")
         rows = []
-        for row in self.conn.execute(f"SELECT {', '.join(keys)} FROM generations ORDER BY 1"):
-            d = dict(zip(keys, row, strict=True))
-            g = d["generation"]
-            for key in ("summary", "timings"):
-                d[key] = self._json(d[key], f"the {key} of generation {g}")
-                if not isinstance(d[key], dict):
+        for row in self.conn.execute(
+                "SELECT generation, side, phase, evaluations, invalid, bootstrap, summary,"
+                " timings FROM generations ORDER BY 1"):
+            g, side, phase, evaluations, invalid, bootstrap = row[:6]
+            decoded = []
+            for key, text in zip(("summary", "timings"), row[6:], strict=True):
+                value = self._json(text, f"the {key} of generation {g}")
+                if not isinstance(value, dict):
                     raise self._damaged(f"the {key} of generation {g} is not a JSON object")
-            if not isinstance(g, int) or d["side"] not in ("red", "blue") or d["phase"] not in (
+                decoded.append(value)
+            if not isinstance(g, int) or side not in ("red", "blue") or phase not in (
                     "search", "tournament", "done") or not all(
-                    isinstance(d[k], int) for k in ("evaluations", "invalid", "bootstrap")):
+                    isinstance(n, int) for n in (evaluations, invalid, bootstrap)):
                 raise self._damaged(f"generation row {g!r} holds wrong values")
-            rows.append(d)
+            rows.append(GenerationRow(g, side, phase, evaluations, invalid, bootstrap, *decoded))
         return rows
 
-    def checkpoint(self, generation: int, state: dict[str, Any], solutions: Sequence[Sequence[Any]],
-                   evaluations: Sequence[Sequence[Any]] = (),
-                   inserts: Sequence[Sequence[Any]] = ()) -> None:
+    def _typed_for(self, generation: int, rows: Iterable[Any], cls: type,
+                   call: str) -> list[Any]:
+        """:func:`typed_rows`, also refusing rows of another generation than the call's."""
+        rows = typed_rows(rows, cls, call)
+        for row in rows:
+            if row.generation != generation:
+                raise ValueError(f"RunStore.{call} of generation {generation} was given a "
+                                 f"{cls.__name__} of generation {row.generation}")
+        return rows
+
+    def checkpoint(self, generation: int, state: dict[str, Any], solutions: Sequence[SolutionRow],
+                   evaluations: Sequence[EvaluationRow] = (),
+                   inserts: Sequence[InsertRow] = ()) -> None:
         """Store the search state with the solutions, evaluations and accepted archive inserts
         it accounts for, atomically."""
+        solutions = typed_rows(solutions, SolutionRow, "checkpoint")
+        evaluations = self._typed_for(generation, evaluations, EvaluationRow, "checkpoint")
+        inserts = self._typed_for(generation, inserts, InsertRow, "checkpoint")
         with self.conn:
             self._checkpoint(generation, state, solutions, evaluations, inserts)
 
+    def _insert_evaluations(self, rows: Sequence[EvaluationRow]) -> None:
+        if rows:
+            self.conn.executemany(
+                "INSERT OR REPLACE INTO evaluations (generation, solution_id, task, fitness,"
+                " valid, reason, status) VALUES (?, ?, ?, ?, ?, ?, ?)",
+                [(r.generation, r.solution_id, r.task, r.fitness, int(r.valid), r.reason,
+                  r.status) for r in rows],
+            )
+
     def _checkpoint(self, generation: int, state: dict[str, Any],
-                    solutions: Sequence[Sequence[Any]], evaluations: Sequence[Sequence[Any]],
-                    inserts: Sequence[Sequence[Any]]) -> None:
+                    solutions: Sequence[SolutionRow], evaluations: Sequence[EvaluationRow],
+                    inserts: Sequence[InsertRow]) -> None:
         # a writer that was paused (or bypassed the lock) must not write a stale state back
         self._require_search(generation, "this checkpoint was not written")
         row = self.conn.execute("SELECT evaluations, state FROM checkpoints WHERE generation = ?",
@@ -949,13 +1017,12 @@ class RunStore:
                     "process wrote this run meanwhile; this checkpoint was not written")
         self._insert_solutions(solutions)
         self.conn.executemany(
-            "INSERT INTO inserts VALUES (?, ?, ?, ?, ?, ?, ?)",
-            [(generation, *row) for row in inserts],
+            "INSERT INTO inserts (generation, seq, task, solution_id, fitness, size, behaviour)"
+            " VALUES (?, ?, ?, ?, ?, ?, ?)",
+            [(r.generation, r.seq, r.task, r.solution_id, r.fitness, r.size, blob(r.behaviour))
+             for r in inserts],
         )
-        if evaluations:
-            self.conn.executemany(
-                "INSERT OR REPLACE INTO evaluations VALUES (?, ?, ?, ?, ?, ?, ?)", evaluations
-            )
+        self._insert_evaluations(evaluations)
         self.conn.execute(
             "INSERT OR REPLACE INTO checkpoints (generation, evaluations, state) VALUES (?, ?, ?)",
             (generation, state["evaluations"], dump_state(state)),
@@ -995,21 +1062,20 @@ class RunStore:
         ).fetchone()
         return None if row is None else self._state(generation, row[0])
 
-    def inserts(self, generation: int) -> list[tuple[int, int, float, float, np.ndarray]]:
-        """The checkpointed accepted inserts of a generation in progress, in order:
-        (task, solution id, fitness, size, behaviour)."""
+    def inserts(self, generation: int) -> list[InsertRow]:
+        """The checkpointed accepted inserts of a generation in progress, in ``seq`` order."""
         return self._same_dim([
-            (t, s, f, z, self._unblob(b))
-            for t, s, f, z, b in self.conn.execute(
-                "SELECT task, solution_id, fitness, size, behaviour FROM inserts"
+            InsertRow(generation, q, t, s, f, z, self._unblob(b))
+            for q, t, s, f, z, b in self.conn.execute(
+                "SELECT seq, task, solution_id, fitness, size, behaviour FROM inserts"
                 " WHERE generation = ? ORDER BY seq",
                 (generation,),
             )
         ], "checkpointed insert")
 
     def _same_dim(self, rows: list[Any], what: str) -> list[Any]:
-        """``rows`` (behaviour last), refusing behaviours of different lengths."""
-        if rows and len({len(r[-1]) for r in rows}) > 1:
+        """``rows`` (with a ``behaviour``), refusing behaviours of different lengths."""
+        if rows and len({len(r.behaviour) for r in rows}) > 1:
             raise self._damaged(f"{what} behaviours have different lengths")
         return rows
 
@@ -1017,25 +1083,26 @@ class RunStore:
         self,
         generation: int,
         *,
-        elites: Sequence[Sequence[Any]],
+        elites: Sequence[EliteRow],
         tasks: Sequence[int],
-        solutions: Sequence[Sequence[Any]],
-        evaluations: Sequence[Sequence[Any]],
+        solutions: Sequence[SolutionRow],
+        evaluations: Sequence[EvaluationRow],
         counters: dict[str, Any],
         next_id: int,
     ) -> None:
         """Write a generation's elites and tasks and move it to the tournament phase, atomically."""
+        elites = self._typed_for(generation, elites, EliteRow, "end_search")
+        solutions = typed_rows(solutions, SolutionRow, "end_search")
+        evaluations = self._typed_for(generation, evaluations, EvaluationRow, "end_search")
         with self.conn:
             self._require_search(generation, "its elites were not written")
             self._insert_solutions(solutions)
-            if evaluations:
-                self.conn.executemany(
-                    "INSERT OR REPLACE INTO evaluations VALUES (?, ?, ?, ?, ?, ?, ?)", evaluations
-                )
+            self._insert_evaluations(evaluations)
             self.conn.executemany(
                 "INSERT INTO elites (generation, task, cell, solution_id, fitness, size, behaviour)"
                 " VALUES (?, ?, ?, ?, ?, ?, ?)",
-                [(generation, *row) for row in elites],
+                [(e.generation, e.task, e.cell, e.solution_id, e.fitness, e.size,
+                  blob(e.behaviour)) for e in elites],
             )
             self._write_tasks(generation, tasks)
             self.conn.execute(
@@ -1048,11 +1115,12 @@ class RunStore:
             self.conn.execute("DELETE FROM inserts WHERE generation = ?", (generation,))
             self._set_meta("next_id", next_id)
 
-    def initial_tasks(self, side: str, solutions: Sequence[Sequence[Any]], tasks: Sequence[int],
+    def initial_tasks(self, side: str, solutions: Sequence[SolutionRow], tasks: Sequence[int],
                       next_id: int, *, generation: int = 0) -> None:
         """Write a generation of opponents (generation 0's random initial tasks, or those of a
         one-sided baseline's other side, see :mod:`game.schedule`): phase ``done`` with no
         search, atomically."""
+        solutions = typed_rows(solutions, SolutionRow, "initial_tasks")
         with self.conn:
             self._insert_solutions(solutions)
             self.conn.execute(
@@ -1077,10 +1145,10 @@ class RunStore:
             )
         ]
 
-    def elites(self, generation: int) -> list[tuple[int, int, int, float, float, np.ndarray]]:
-        """A generation's final elites: (task, cell, solution id, fitness, size, behaviour)."""
+    def elites(self, generation: int) -> list[EliteRow]:
+        """A generation's final elites, by task and cell."""
         return self._same_dim([
-            (t, c, s, f, z, self._unblob(b))
+            EliteRow(generation, t, c, s, f, z, self._unblob(b))
             for t, c, s, f, z, b in self.conn.execute(
                 "SELECT task, cell, solution_id, fitness, size, behaviour FROM elites"
                 " WHERE generation = ? ORDER BY task, cell",
@@ -1096,30 +1164,31 @@ class RunStore:
             "SELECT COUNT(*) FROM tournament WHERE generation = ?", (generation,)
         ).fetchone()[0]
 
-    def add_duels(self, generation: int, rows: Sequence[Sequence[Any]]) -> None:
-        """Append tournament duels ``(idx, red_id, blue_id, f_red, f_blue, valid, reason,
-        features_json, behaviour_blob)``, atomically."""
+    def add_duels(self, generation: int, rows: Sequence[DuelRow], *, start: int) -> None:
+        """Append tournament duels, the first at place ``start`` of the generation's
+        tournament (:meth:`tournament_count` when appending), atomically."""
+        rows = typed_rows(rows, DuelRow, "add_duels")
         with self.conn:
             self.conn.executemany(
-                "INSERT INTO tournament VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                [(generation, *row) for row in rows],
+                "INSERT INTO tournament (generation, idx, red_id, blue_id, fitness_red,"
+                " fitness_blue, valid, reason, features, behaviour)"
+                " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                [(generation, start + n, *duel_values(row)) for n, row in enumerate(rows)],
             )
 
-    def duels(self, generation: int) -> list[dict[str, Any]]:
-        """A generation's tournament duels in order, behaviours decoded."""
-        keys = ("idx", "red_id", "blue_id", "fitness_red", "fitness_blue", "valid", "reason",
-                "features", "behaviour")
+    def duels(self, generation: int) -> list[DuelRow]:
+        """A generation's tournament duels in order, features and behaviours decoded."""
         out = []
-        for row in self.conn.execute(
-            f"SELECT {', '.join(keys)} FROM tournament WHERE generation = ? ORDER BY idx",
+        for idx, red, blue, f_red, f_blue, valid, reason, features, behaviour in self.conn.execute(
+            "SELECT idx, red_id, blue_id, fitness_red, fitness_blue, valid, reason, features,"
+            " behaviour FROM tournament WHERE generation = ? ORDER BY idx",
             (generation,),
         ):
-            d = dict(zip(keys, row, strict=True))
-            d["valid"] = bool(d["valid"])
-            d["features"] = self._json(d["features"], f"the features of duel {d['idx']}")
-            d["behaviour"] = None if d["behaviour"] is None else self._unblob(d["behaviour"])
-            out.append(d)
-        if len({len(d["behaviour"]) for d in out if d["behaviour"] is not None}) > 1:
+            out.append(DuelRow(
+                red, blue, f_red, f_blue, bool(valid), reason,
+                self._json(features, f"the features of duel {idx}"),
+                None if behaviour is None else self._unblob(behaviour)))
+        if len({len(d.behaviour) for d in out if d.behaviour is not None}) > 1:
             raise self._damaged(f"tournament {generation}'s behaviours have different lengths")
         return out
 
@@ -1163,3 +1232,10 @@ class RunStore:
             if mine == theirs:
                 with self.conn:
                     self.conn.execute(f"INSERT INTO temp.{name} SELECT * FROM main.{name}")
+
+
+def open_run(directory: str | os.PathLike[str]) -> RunStore:
+    """A run's store opened read-only (the public way to read a run: it changes nothing,
+    creates no file, and works beside a live writer); close it when done, or use it as a
+    context manager."""
+    return RunStore.open(directory, mode="read")

@@ -104,7 +104,7 @@ def analyze(directory, generations, robustness_seed, bins, bin_size, raw_units, 
     try:
         last = last_generation(run_config(store))
         # only generations the run has: those of its config that its store holds
-        have = min(last, max((r["generation"] for r in store.generation_rows()), default=0))
+        have = min(last, max((r.generation for r in store.generation_rows()), default=0))
         gens = parse_generations(generations, have) if generations else None
         with _reporter(quiet) as reporter:
             result = run_analysis(store, gens, executor=executor, workers=workers, bins=bins,
@@ -152,12 +152,14 @@ def lineage(directory, solution_id, as_json):
     finally:
         store.close()
     if as_json:
-        click.echo(json_text(rows))
+        click.echo(json_text([{"id": r.id, "side": r.side, "generation": r.generation,
+                               "parents": list(r.parents), "digest": r.digest,
+                               "genome": r.genome} for r in rows]))
         return
     for row in rows:
-        parents = ", ".join(map(str, row["parents"])) or "random"
-        click.echo(f"{row['id']:>8}  gen {row['generation']:>3} {row['side']:<4}  "
-                   f"parents: {parents:<20} {row['digest']}  {json.dumps(row['genome'])[:80]}")
+        parents = ", ".join(map(str, row.parents)) or "random"
+        click.echo(f"{row.id:>8}  gen {row.generation:>3} {row.side:<4}  "
+                   f"parents: {parents:<20} {row.digest}  {json.dumps(row.genome)[:80]}")
 
 
 @click.command()

@@ -6,24 +6,20 @@ drawn from archives, so the ancestry of any stored solution is complete.
 
 from __future__ import annotations
 
-from typing import Any
-
+from ..rows import SolutionRow
 from ..store import RunStore
 from .tournament import AnalysisError
 
 
-def ancestry(store: RunStore, solution_id: int) -> list[dict[str, Any]]:
+def ancestry(store: RunStore, solution_id: int) -> list[SolutionRow]:
     """The solution and all its ancestors, each once, from the solution to its oldest ones
-    (breadth first: parents before grandparents).
-
-    Each entry: ``id, side, generation, parents (ids), digest, genome``.
-    """
+    (breadth first: parents before grandparents), genomes decoded as JSON data."""
     first = store.solution(int(solution_id))
     if first is None:
         raise AnalysisError(f"solution {solution_id} does not exist in this run ({store.path})")
     out = [first]
-    seen = {first["id"]}
-    frontier = list(first["parents"])
+    seen = {first.id}
+    frontier = list(first.parents)
     while frontier:
         nxt = []
         for sid in frontier:
@@ -35,7 +31,6 @@ def ancestry(store: RunStore, solution_id: int) -> list[dict[str, Any]]:
                 raise store._damaged(f"ancestor {sid} of solution {solution_id} is not in the "
                                      "solutions table")
             out.append(row)
-            nxt.extend(row["parents"])
+            nxt.extend(row.parents)
         frontier = nxt
-    return [{k: row[k] for k in ("id", "side", "generation", "parents", "digest", "genome")}
-            for row in out]
+    return out

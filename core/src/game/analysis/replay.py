@@ -17,6 +17,7 @@ one-line errors), never a traceback.
 from __future__ import annotations
 
 import os
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -83,10 +84,10 @@ class Replayer:
                 f"no solution {solution_id} in the run at {self.run} (stored ids go up to "
                 f"{last}; `game show {self.run}` lists the tasks)"
             )
-        if row["side"] != side:
-            flag = "--red" if row["side"] == RED else "--blue"
+        if row.side != side:
+            flag = "--red" if row.side == RED else "--blue"
             raise ReplayError(
-                f"solution {solution_id} is a {row['side']} solution, not {side}; "
+                f"solution {solution_id} is a {row.side} solution, not {side}; "
                 f"give it as {flag}"
             )
         return self.store.decode_genomes(self.search_space, [solution_id])[int(solution_id)]
@@ -221,7 +222,6 @@ def check_writable(path: str | os.PathLike[str]) -> None:
     """Refuse (:class:`ReplayError`, naming the file) an output whose folder does not exist
     or cannot be written, or that is a folder. The folder is probed by creating and removing
     a temporary file in it: ``os.access`` says yes to root on ``/sys`` and the like."""
-    import tempfile
 
     path = Path(path)
     folder = path.parent

@@ -40,9 +40,16 @@ import numpy as np
 
 from .._version import __version__
 from ..components import frame_timesteps
+from ..config import ConfigError
 from ..errors import ReportError  # noqa: F401 (re-exported)
 from ..model import BLUE, RED
+from ..plugins import PluginError
+from ..rows import DuelRow
 from ..store import RunStore
+from ..summary import summarise
+from . import AnalysisError, analyze, stored, tournament_points
+from .compare import compare
+from .lineage import ancestry
 from .replay import EXTRA_HINT, Replayer, ReplayError, upscale, write_video
 
 SIDE_COLOURS = {RED: "#c62828", BLUE: "#1f4fb4"}
@@ -238,9 +245,6 @@ def _analysis(store: RunStore, say: Callable[[str], None], play: dict[str, Any]
     """The stored analysis of a run, or a fresh one when it has none; ``{"error": why}`` when
     the run cannot be analysed (e.g. a run of one generation has no tournament between
     generations of both sides), so that the rest of the report is still written."""
-    from ..config import ConfigError
-    from ..plugins import PluginError
-    from . import AnalysisError, analyze, stored
 
     found = stored(store)
     if isinstance(found, dict):
@@ -470,7 +474,6 @@ def _measure_table(analysis: dict[str, Any], cols: list[tuple[str, str, str]]) -
 
 
 def _pca_section(folder: Path, store: RunStore, analysis: dict[str, Any]) -> str:
-    from . import AnalysisError, tournament_points
 
     try:
         # one point per duel, or each side's own (a per-side descriptor)
@@ -529,8 +532,8 @@ def _archive_section(folder: Path, store: RunStore) -> str:
     rows = store.generation_rows()
     last = {}
     for row in rows:
-        if row["generation"] > 0 and store.elites(row["generation"]):
-            last[row["side"]] = row["generation"]
+        if row.generation > 0 and store.elites(row.generation):
+            last[row.side] = row.generation
     vecs = [store._unblob(b) for (b,) in store.conn.execute("SELECT behaviour FROM elites")]
     if len({len(v) for v in vecs}) > 1:
         raise store._damaged("elite behaviours have different lengths")
@@ -544,8 +547,8 @@ def _archive_section(folder: Path, store: RunStore) -> str:
     for ax, side in zip(axes, sides, strict=True):
         g = last[side]
         elites = store.elites(g)
-        b = np.stack([e[5] for e in elites]).astype(np.float64)
-        fit = np.array([e[3] for e in elites])
+        b = np.stack([e.behaviour for e in elites]).astype(np.float64)
+        fit = np.array([e.fitness for e in elites])
         cell = np.clip(((b - lo) / (hi - lo) * ARCHIVE_BINS).astype(int), 0, ARCHIVE_BINS - 1)
         grid = np.full((ARCHIVE_BINS, ARCHIVE_BINS), np.nan)
         for (i, j), f in zip(cell, fit, strict=True):
@@ -559,7 +562,7 @@ def _archive_section(folder: Path, store: RunStore) -> str:
         ax.set(xlabel="descriptor 1", ylabel="descriptor 2",
                title=f"generation {g} ({side}): {len(elites)} elites")
         texts.append(f"generation {esc(g)} ({side}): {len(elites)} elites of "
-                     f"{len({e[0] for e in elites})} tasks fill {filled} of "
+                     f"{len({e.task for e in elites})} tasks fill {filled} of "
                      f"{ARCHIVE_BINS * ARCHIVE_BINS} bins")
     name = _save(fig, folder, "archive.png")
     return (_img(name, "archive heat map")
@@ -571,8 +574,8 @@ def _archive_section(folder: Path, store: RunStore) -> str:
 
 def _best_final_task(store: RunStore, analysis: dict[str, Any]) -> tuple[int, str] | None:
     """The highest-rated task of the last generation that has tasks, and why it was chosen."""
-    gens = [r["generation"] for r in store.generation_rows() if r["generation"] > 0
-            and store.tasks(r["generation"])]
+    gens = [r.generation for r in store.generation_rows() if r.generation > 0
+            and store.tasks(r.generation)]
     if not gens:
         return None
     g = max(gens)
@@ -583,7 +586,7 @@ def _best_final_task(store: RunStore, analysis: dict[str, Any]) -> tuple[int, st
     if rated:
         elo, best = max(rated)
         return best, f"the highest Elo ({elo:.0f}) among generation {esc(g)}'s tasks"
-    side = "red" if store.solution(tasks[0])["side"] == RED else "blue"
+    side = "red" if store.solution(tasks[0]).side == RED else "blue"
     means = []
     for t in tasks:
         row = store.conn.execute(
@@ -596,54 +599,53 @@ def _best_final_task(store: RunStore, analysis: dict[str, Any]) -> tuple[int, st
 
 
 def _lineage_section(folder: Path, store: RunStore, analysis: dict[str, Any]) -> str:
-    from .lineage import ancestry
 
     chosen = _best_final_task(store, analysis)
     if chosen is None:
         return _note("No tasks beyond the random initial ones yet.")
     best, why = chosen
     nodes = ancestry(store, best)
-    by_id = {n["id"]: n for n in nodes}
+    by_id = {n.id: n for n in nodes}
     depth = {best: 0}
     frontier = [best]
     while frontier:  # shortest number of steps of descent from the best task
         nxt = []
         for sid in frontier:
-            for p in by_id[sid]["parents"]:
+            for p in by_id[sid].parents:
                 if p in by_id and p not in depth:
                     depth[p] = depth[sid] + 1
                     nxt.append(p)
         frontier = nxt
-    origins = [n for n in nodes if not n["parents"]]
-    gens = sorted({n["generation"] for n in nodes})
+    origins = [n for n in nodes if not n.parents]
+    gens = sorted({n.generation for n in nodes})
 
     from matplotlib.collections import LineCollection
 
     # one column per generation, equally wide; inside it solutions in creation (id) order
     pos = {}
     for k, g in enumerate(gens):
-        ids = sorted(n["id"] for n in nodes if n["generation"] == g)
+        ids = sorted(n.id for n in nodes if n.generation == g)
         for r, sid in enumerate(ids):
             pos[sid] = (k - 0.4 + 0.8 * (r + 0.5) / len(ids), depth.get(sid, 0))
     top = max(depth.values())
     fig = _figure(10.0, min(6.0, 3.0 + 0.2 * top))
     ax = fig.subplots()
-    segments = [(pos[p], pos[n["id"]]) for n in nodes for p in n["parents"] if p in pos]
+    segments = [(pos[p], pos[n.id]) for n in nodes for p in n.parents if p in pos]
     ax.add_collection(LineCollection(segments, colors="0.5", linewidths=0.6,
                                      alpha=0.6 if len(segments) < 500 else 0.25, zorder=1))
     for k in range(len(gens)):
         ax.axvspan(k - 0.47, k + 0.47, color="0.95", zorder=0)
     for side in (RED, BLUE):
-        mine = [n for n in nodes if n["side"] == side and n["parents"]]
+        mine = [n for n in nodes if n.side == side and n.parents]
         if mine:
-            ax.scatter([pos[n["id"]][0] for n in mine], [pos[n["id"]][1] for n in mine],
+            ax.scatter([pos[n.id][0] for n in mine], [pos[n.id][1] for n in mine],
                        s=14, color=SIDE_COLOURS[side], zorder=2, label=f"{side} ancestor")
-    ax.scatter([pos[n["id"]][0] for n in origins], [pos[n["id"]][1] for n in origins],
+    ax.scatter([pos[n.id][0] for n in origins], [pos[n.id][1] for n in origins],
                s=80, marker="*", color="#f2b705", edgecolors="black", linewidths=0.6, zorder=3,
                label="random origin")
     ax.scatter([pos[best][0]], [0], s=120, marker="D", facecolors="none", edgecolors="black",
                linewidths=1.5, zorder=4, label=f"best final task #{best}")
-    side_of = {n["generation"]: n["side"] for n in nodes}
+    side_of = {n.generation: n.side for n in nodes}
     ax.set_xticks(range(len(gens)), [f"{g} ({side_of[g]})" for g in gens])
     ax.set_xlim(-0.5, len(gens) - 0.5)
     ax.set_ylim(top + 0.6, -0.6)
@@ -654,8 +656,8 @@ def _lineage_section(folder: Path, store: RunStore, analysis: dict[str, Any]) ->
     name = _save(fig, folder, "lineage.png")
 
     line = [by_id[best]]
-    while line[-1]["parents"] and line[-1]["parents"][0] in by_id and len(line) <= len(nodes):
-        line.append(by_id[line[-1]["parents"][0]])
+    while line[-1].parents and line[-1].parents[0] in by_id and len(line) <= len(nodes):
+        line.append(by_id[line[-1].parents[0]])
     rows = line if len(line) <= LINE_ROWS else [*line[: LINE_ROWS // 2], None,
                                                 *line[-LINE_ROWS // 2 :]]
     body = []
@@ -664,22 +666,22 @@ def _lineage_section(folder: Path, store: RunStore, analysis: dict[str, Any]) ->
             hidden = len(line) - LINE_ROWS
             body.append(f'<tr><td colspan="6">&hellip; {hidden} more &hellip;</td></tr>')
             continue
-        genome = json.dumps(n["genome"], separators=(",", ":"))
+        genome = json.dumps(n.genome, separators=(",", ":"))
         if len(genome) > 160:
             genome = genome[:157] + "..."
-        if isinstance(n["genome"], list) and all(isinstance(x, float) for x in n["genome"]):
-            genome = "[" + ", ".join(f"{x:.3f}" for x in n["genome"]) + "]"
-        parents = ", ".join(map(str, n["parents"])) or "random"
+        if isinstance(n.genome, list) and all(isinstance(x, float) for x in n.genome):
+            genome = "[" + ", ".join(f"{x:.3f}" for x in n.genome) + "]"
+        parents = ", ".join(map(str, n.parents)) or "random"
         body.append(
-            f'<tr><td>{esc(n["id"])}</td><td class="{esc(n["side"])}">{esc(n["side"])}</td>'
-            f'<td>{esc(n["generation"])}</td><td>{esc(parents)}</td>'
-            f'<td><code>{esc(n["digest"])}</code></td>'
+            f'<tr><td>{esc(n.id)}</td><td class="{esc(n.side)}">{esc(n.side)}</td>'
+            f'<td>{esc(n.generation)}</td><td>{esc(parents)}</td>'
+            f'<td><code>{esc(n.digest)}</code></td>'
             f"<td><code>{esc(genome)}</code></td></tr>")
     table = ("<table><tr><th>id</th><th>side</th><th>generation</th><th>parents</th>"
              "<th>digest</th><th>genome</th></tr>" + "".join(body) + "</table>")
     return (_img(name, "lineage chart")
             + _note(f"Solution #{esc(best)} (created in generation "
-                    f"{esc(by_id[best]['generation'])}), "
+                    f"{esc(by_id[best].generation)}), "
                     f"{why}, has {len(nodes) - 1} ancestors; its ancestry spans generations "
                     f"{esc(', '.join(map(str, gens)))} and descends from {len(origins)} random "
                     "solutions. Each line joins a parent to its child, one step back; bands "
@@ -688,23 +690,23 @@ def _lineage_section(folder: Path, store: RunStore, analysis: dict[str, Any]) ->
             + table)
 
 
-def _pick_duels(duels: list[dict[str, Any]], n: int) -> list[tuple[str, dict[str, Any]]]:
+def _pick_duels(duels: list[DuelRow], n: int) -> list[tuple[str, DuelRow]]:
     """Up to ``n`` distinct duels: best for Red, best for Blue, most even, then the next of each."""
-    valid = [d for d in duels if d["valid"]]
+    valid = [d for d in duels if d.valid]
     if not valid or n <= 0:
         return []
     kinds = [
-        ("Best duel for Red", sorted(valid, key=lambda d: d["fitness_blue"] - d["fitness_red"])),
-        ("Best duel for Blue", sorted(valid, key=lambda d: d["fitness_red"] - d["fitness_blue"])),
-        ("Most even duel", sorted(valid, key=lambda d: abs(d["fitness_red"] - d["fitness_blue"]))),
+        ("Best duel for Red", sorted(valid, key=lambda d: d.fitness_blue - d.fitness_red)),
+        ("Best duel for Blue", sorted(valid, key=lambda d: d.fitness_red - d.fitness_blue)),
+        ("Most even duel", sorted(valid, key=lambda d: abs(d.fitness_red - d.fitness_blue))),
     ]
     out, seen = [], set()
     for rank in range(len(valid)):
         for title, ordered in kinds:
             d = ordered[rank]
-            if (d["red_id"], d["blue_id"]) in seen:
+            if (d.red_id, d.blue_id) in seen:
                 continue
-            seen.add((d["red_id"], d["blue_id"]))
+            seen.add((d.red_id, d.blue_id))
             out.append((title if rank == 0 else f"{title} (#{rank + 1})", d))
             if len(out) == n:
                 return out
@@ -744,7 +746,7 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
 
     cards = []
     for k, (title, d) in enumerate(_pick_duels(store.duels(g), n_videos), start=1):
-        red, blue = d["red_id"], d["blue_id"]
+        red, blue = d.red_id, d.blue_id
         shown = {"red": esc(red), "blue": esc(blue)}
         try:
             outcome, frames = replayer.render(red, blue, steps)
@@ -756,8 +758,8 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
         big = upscale(frames, GIF_MIN_SIZE)
         write_video(big, folder / name, fps=fps)
         _write_png(big[-1], folder / still)
-        same = np.isclose(outcome.fitness_red, d["fitness_red"]) and \
-            np.isclose(outcome.fitness_blue, d["fitness_blue"])
+        same = np.isclose(outcome.fitness_red, d.fitness_red) and \
+            np.isclose(outcome.fitness_blue, d.fitness_blue)
         check = ("replayed: the same" if same else
                  f'<span class="warn">replayed: red {outcome.fitness_red:.3f}, blue '
                  f"{outcome.fitness_blue:.3f}, not the stored result (is the domain "
@@ -768,8 +770,8 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
             f"<figcaption><b>{title}</b><br>"
             f'<span class="red">red #{shown["red"]}</span> (generation {gen_of(red)}) vs '
             f'<span class="blue">blue #{shown["blue"]}</span> (generation {gen_of(blue)})<br>'
-            f"fitness red {num(d['fitness_red'], '{:.3f}')}, blue "
-            f"{num(d['fitness_blue'], '{:.3f}')}; {check}<br>"
+            f"fitness red {num(d.fitness_red, '{:.3f}')}, blue "
+            f"{num(d.fitness_blue, '{:.3f}')}; {check}<br>"
             f"<code>game replay DIR --red {shown['red']} --blue {shown['blue']} "
             "--out duel.mp4</code>"
             "</figcaption></figure>")
@@ -784,8 +786,6 @@ def _duels_section(folder: Path, store: RunStore, n_videos: int) -> str:
 
 def _compare_section(folder: Path, runs: Sequence[RunStore], analyses: list[dict[str, Any]],
                      names: list[str], play: dict[str, Any]) -> str:
-    from . import AnalysisError
-    from .compare import compare
 
     base = runs[0].meta("config")
     head = ("<tr><th>run</th><th>settings that differ from this run</th><th>generations</th>"
@@ -871,7 +871,6 @@ def _config_diff(base: dict[str, Any], other: dict[str, Any]) -> str:
 
 
 def _run_section(store: RunStore) -> str:
-    from ..summary import summarise
 
     summary = summarise(store)
     config = summary["config"]

@@ -22,7 +22,7 @@ from ..errors import AnalysisError  # noqa: F401 (re-exported)
 from ..evaluation import Context, Reporter, duel_rows, make_executor
 from ..model import RED
 from ..schedule import default_generations as schedule_defaults
-from ..store import RunStore, unblob
+from ..store import RunStore, duel_values, unblob
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS analysis_duels (
@@ -103,14 +103,14 @@ def default_generations(n_gen: int) -> list[int]:
 def sides(store: RunStore, generations: Sequence[int]) -> tuple[dict[int, list[int]],
                                                                 dict[int, list[int]]]:
     """The tasks of the chosen generations, split by side: ({gen: ids} Red, {gen: ids} Blue)."""
-    rows = {r["generation"]: r for r in store.generation_rows()}
+    rows = {r.generation: r for r in store.generation_rows()}
     red: dict[int, list[int]] = {}
     blue: dict[int, list[int]] = {}
     for g in generations:
         row = rows.get(g)
-        if row is None or (g > 0 and row["phase"] == "search"):
+        if row is None or (g > 0 and row.phase == "search"):
             raise AnalysisError(f"generation {g} has not finished its search in this run")
-        (red if row["side"] == RED else blue)[g] = store.tasks(g)
+        (red if row.side == RED else blue)[g] = store.tasks(g)
     if not red or not blue:
         raise AnalysisError("the tournament needs generations of both sides; choose others with "
                             "--generations")
@@ -162,7 +162,8 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
                 pairs = todo[start : start + batch]
                 outcomes, valid, behaviours = ctx.play(
                     RED, [genomes[r] for r, _ in pairs], [genomes[b] for _, b in pairs], timings)
-                rows = [(tag, *row) for row in duel_rows(pairs, outcomes, valid, behaviours)]
+                rows = [(tag, *duel_values(d))
+                        for d in duel_rows(pairs, outcomes, valid, behaviours)]
                 with store.conn:
                     store.conn.executemany(
                         "INSERT OR REPLACE INTO analysis_duels VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
@@ -175,6 +176,7 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
 
 def _copy_run_duels(store: RunStore, tag: str, red_ids: set[int], blue_ids: set[int],
                     done: set[tuple[int, int]]) -> None:
+    # stored values copied as they are (a DuelRow's columns), nothing decoded
     rows = [row for row in store.conn.execute(
         "SELECT red_id, blue_id, fitness_red, fitness_blue, valid, reason, features, behaviour"
         " FROM tournament") if row[0] in red_ids and row[1] in blue_ids
@@ -200,18 +202,19 @@ def load(store: RunStore, tag: str, red: dict[int, list[int]],
     valid = np.zeros(shape, dtype=bool)
     seen = np.zeros(shape, dtype=bool)
     features = np.empty(shape, dtype=object)
-    for rec in store.conn.execute(
+    # the columns of a DuelRow but the behaviour, which this never decodes (10 GB at paper scale)
+    for red_id, blue_id, f_red, f_blue, ok, text in store.conn.execute(
         "SELECT red_id, blue_id, fitness_red, fitness_blue, valid, features FROM analysis_duels"
         " WHERE tag = ?", (tag,)
     ):
-        i, j = row.get(rec[0]), col.get(rec[1])
+        i, j = row.get(red_id), col.get(blue_id)
         if i is None or j is None:
             continue
         seen[i, j] = True
-        features[i, j] = store._json(rec[5], f"the features of duel {rec[0]}-{rec[1]}")
-        if rec[4]:
+        features[i, j] = store._json(text, f"the features of duel {red_id}-{blue_id}")
+        if ok:
             valid[i, j] = True
-            fr[i, j], fb[i, j] = rec[2], rec[3]
+            fr[i, j], fb[i, j] = f_red, f_blue
     if not seen.all():
         raise AnalysisError(f"tournament {tag!r} is incomplete: run `game analyze` to finish it")
     return Tournament(

@@ -72,16 +72,16 @@ def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
 
     store, rep = _open(directory)
     try:
-        rows = {r["generation"]: r for r in store.generation_rows()}
+        rows = {r.generation: r for r in store.generation_rows()}
         with_elites = [g for g in sorted(rows) if store.elites(g)]
         if not with_elites:
             _fail(f"the run at {directory} has no elites yet")
         gen = with_elites[-1] if generation is None else generation
         if gen not in with_elites:
             _fail(f"generation {gen} has no elites; choose from {with_elites}")
-        side = rows[gen]["side"]
+        side = rows[gen].side
         elites = store.elites(gen)
-        ids = sorted({e[2] for e in elites})
+        ids = sorted({e.solution_id for e in elites})
         space, evaluator = rep.search_space, rep.evaluator
         opponent = BLUE if side == RED else RED
         # the opponent side's starting deck, as the ME baseline's task (init_tasks = "starting")
@@ -135,7 +135,7 @@ def deck(directory, solution_id) -> None:
         if row is None:
             _fail(f"no solution {solution_id} in the run at {directory}")
         try:
-            genome = rep.search_space.from_json(row["genome"])
+            genome = rep.search_space.from_json(row.genome)
         except (KeyError, TypeError, ValueError) as exc:
             _fail(f"solution {solution_id} of the run at {directory} is not a deck: {exc!r:.80}")
         problem = deck_problem(genome)
