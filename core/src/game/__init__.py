@@ -14,7 +14,9 @@ for a plugin module that only needs :func:`hookimpl` at import.
 - Values: :class:`Matchup`, :class:`Outcome`, :data:`Side`, :data:`RED`, :data:`BLUE`,
   :data:`SIDES`, :func:`other`.
 - Errors (one line each for the user): :class:`GameError` and its kinds.
-- Runs: :func:`open_run` (a read-only :class:`RunStore` with typed rows), :class:`Replayer`
+- Runs: :func:`open_run` (a read-only :class:`RunStore` whose reads return the typed rows
+  :class:`SolutionRow`, :class:`GenerationRow`, :class:`EliteRow`, :class:`InsertRow`,
+  :class:`EvaluationRow`, :class:`DuelRow`, :class:`EventRow`), :class:`Replayer`
   (a run's components, to replay or re-score its solutions), :func:`executor_for` (an
   executor that plays matchups with an evaluator).
 - Commands: :class:`CommandGroup` (a plugin's click group: errors as one line),
@@ -43,6 +45,8 @@ _LAZY: dict[str, str] = {
                      "ExecutorLost", "AnalysisError", "ReplayError", "ReportError"),
                     "game.errors"),
     **dict.fromkeys(("RunStore", "open_run"), "game.store"),
+    **dict.fromkeys(("SolutionRow", "GenerationRow", "EliteRow", "InsertRow", "EvaluationRow",
+                     "DuelRow", "EventRow"), "game.rows"),
     "Replayer": "game.analysis.replay",
     "executor_for": "game.evaluation",
     **dict.fromkeys(("CommandGroup", "SOLUTION_ID", "json_text"), "game.cliutil"),

@@ -26,7 +26,10 @@ import time
 from typing import Any
 
 import numpy as np
+from scipy.stats import spearmanr
 
+from ..components import archive_dim, side_part
+from ..config import build
 from ..evaluation import Reporter
 from ..plugins import registry
 from ..store import RunStore
@@ -59,7 +62,6 @@ def _per_gen(gens: dict[int, np.ndarray], values: np.ndarray) -> dict[str, float
 def side_parts(descriptor: Any) -> dict[str, slice]:
     """The parts of a duel's behaviour analysed apart: each side's half for a per-side
     descriptor (keys ``red``, ``blue``), else the whole behaviour (key ``both``)."""
-    from ..components import side_part
 
     if not descriptor.per_side:
         return {"both": slice(None)}
@@ -109,7 +111,6 @@ def duel_points(stores_and_tournaments: list[tuple[RunStore, Tournament]], descr
     plane is min-max normalised over every given tournament (per side likewise), as the
     reference does, unless ``raw_units`` (its raw values).
     """
-    from ..components import archive_dim
 
     raw2d = archive_dim(descriptor) == 2
     runs: list[dict[str, np.ndarray]] = [{} for _ in stores_and_tournaments]
@@ -218,7 +219,6 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     Returns:
         The analysis as JSON-compatible data (also stored in meta key ``analysis``).
     """
-    from scipy.stats import spearmanr
 
     check_grid(bins, bin_size)
     config = run_config(store)
@@ -237,7 +237,6 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     timings["elo"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    from ..config import build
 
     descriptor = build(config).descriptor
     (pts,), explained = duel_points([(store, t)], descriptor, raw_units)
