@@ -15,18 +15,30 @@ Warlock unless told otherwise) and prints:
 4. worker start: a fresh interpreter importing the plugin and constructing the evaluator
    (what a spawned worker does), wall time, median of a few.
 
+``--compare DIR`` measures instead the duel time and the card pool's parse time of the
+installed package ("after") and of another copy of it ("before", e.g. the last commit's:
+``git worktree add /tmp/hb_old HEAD`` then ``--compare
+/tmp/hb_old/plugins/hearthbreaker/src/game_hearthbreaker``), side by side in this process:
+``--repeats`` rounds, each timing ``--duels`` duels of each (the same decks and seeds, the
+order of the two alternating from round to round so that a busy spell hurts both alike); it
+prints the median over rounds of each round's median CPU ms per duel, both figures and the
+ratio after / before, and checks that both played every duel alike.
+
     python benchmarks/hearthbreaker.py [--duels N] [--batch N] [--repeats R] [--seed S]
-                                       [--red CLASS] [--blue CLASS]
+                                       [--red CLASS] [--blue CLASS] [--compare DIR]
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import json
 import os
 import statistics
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(var, "1")
@@ -95,6 +107,79 @@ def worker_start(repeats: int) -> tuple[list[float], list[float]]:
     return whole, inside
 
 
+def load_copy(path: str, name: str = "hb_before"):
+    """The package copy in directory ``path``, imported as ``name`` (its relative imports
+    resolve inside it, so it runs its own engine and card data)."""
+    init = Path(path) / "__init__.py"
+    spec = importlib.util.spec_from_file_location(name, init, submodule_search_locations=[path])
+    if spec is None or spec.loader is None:
+        raise SystemExit(f"Error: no package at {path}")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _duel_round(duel, decks, n: int, seed: int, red: str, blue: str) -> tuple[list, list]:
+    """CPU milliseconds of ``n`` duels of one package, and what each ended in."""
+    rng = np.random.default_rng(seed)
+    cpu, ends = [], []
+    for i in range(n):
+        r, b = decks.random_deck(rng, red), decks.random_deck(rng, blue)
+        c = time.thread_time()
+        g = duel.play_duel(r, b, seed * 1_000_003 + i, i % 2 == 0)
+        cpu.append((time.thread_time() - c) * 1e3)
+        ends.append((g.turn, [(q.hp, q.armor, len(q.board), len(q.hand)) for q in g.players]))
+    return cpu, ends
+
+
+def _parse_ms(cards_module, repeats: int) -> float:
+    """Median milliseconds to parse the whole card pool (what an import does once)."""
+    with open(cards_module.DATA, encoding="utf-8") as fh:
+        data = json.load(fh)
+    out = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        cards_module.Pool(data)
+        out.append((time.perf_counter() - t) * 1e3)
+    return statistics.median(out)
+
+
+def compare(path: str, duels: int, repeats: int, seed: int, red: str, blue: str) -> None:
+    """Before (the copy at ``path``) and after (the installed package), side by side."""
+    import game_hearthbreaker.cards as after_cards
+    import game_hearthbreaker.decks as after_decks
+    import game_hearthbreaker.duel as after_duel
+
+    load_copy(path)
+    import hb_before.cards as before_cards
+    import hb_before.decks as before_decks
+    import hb_before.duel as before_duel
+
+    sides = {"before": (before_duel, before_decks), "after": (after_duel, after_decks)}
+    for duel, decks in sides.values():  # warm the caches
+        _duel_round(duel, decks, 5, seed + 9, red, blue)
+    rounds: dict[str, list[float]] = {"before": [], "after": []}
+    for k in range(repeats):
+        ends = {}
+        for label in (("before", "after") if k % 2 == 0 else ("after", "before")):
+            cpu, ends[label] = _duel_round(*sides[label], duels, seed + k, red, blue)
+            rounds[label].append(statistics.median(cpu))
+        if ends["before"] != ends["after"]:
+            raise SystemExit(f"Error: round {k}: the two packages played the duels differently")
+    b, a = statistics.median(rounds["before"]), statistics.median(rounds["after"])
+    print(f"duel, Trade vs Trade, random valid decks ({red} vs {blue}), {repeats} rounds of "
+          f"{duels} duels each, median of the rounds' median CPU ms per duel:")
+    print(f"  before ({path}): {b:.3f} ms   rounds: "
+          + " ".join(f"{x:.3f}" for x in rounds["before"]))
+    print(f"  after (installed):  {a:.3f} ms   rounds: "
+          + " ".join(f"{x:.3f}" for x in rounds["after"]))
+    print(f"  after / before: {a / b:.3f}; every duel ended alike in both")
+    pb, pa = _parse_ms(before_cards, 15), _parse_ms(after_cards, 15)
+    print(f"card pool parse (median of 15): before {pb:.1f} ms, after {pa:.1f} ms, "
+          f"after / before {pa / pb:.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duels", type=int, default=1000, help="single duels to time")
@@ -103,7 +188,12 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--red", default="warrior")
     parser.add_argument("--blue", default="warlock")
+    parser.add_argument("--compare", metavar="DIR",
+                        help="time this copy of the package against the installed one")
     a = parser.parse_args()
+    if a.compare:
+        compare(a.compare, a.duels, a.repeats, a.seed, a.red, a.blue)
+        return
 
     play_duel(random_deck(np.random.default_rng(9), a.red),
               random_deck(np.random.default_rng(8), a.blue), 0, True)  # warm the caches

@@ -26,7 +26,23 @@ attacks on random legal targets, the hero power) until it draws "end turn"; for 
 
 from __future__ import annotations
 
-from .cards import (
+from .cards import Card
+from .engine import (
+    BOARD_LIMIT,
+    START_HEALTH,
+    Game,
+    Minion,
+    Player,
+    attack,
+    can_add_secret,
+    can_play,
+    cost,
+    heal_hurts,
+    play,
+    targets,
+    use_power,
+)
+from .vocabulary import (
     BECOME_COPY,
     BOUNCE,
     BOUNCE_COST,
@@ -46,22 +62,6 @@ from .cards import (
     STEALTH,
     TAUNT,
     TEMP_ATK,
-    Card,
-)
-from .engine import (
-    BOARD_LIMIT,
-    START_HEALTH,
-    Game,
-    Minion,
-    Player,
-    attack,
-    can_add_secret,
-    can_play,
-    cost,
-    heal_hurts,
-    play,
-    targets,
-    use_power,
 )
 
 # cards whose only effects hit enemy groups: worth casting only when enemies stand
