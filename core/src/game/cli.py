@@ -210,6 +210,7 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
                 else " before the run started")
         click.echo(f"\ninterrupted{hint}", err=True)
         raise SystemExit(143 if isinstance(exc, Terminated) else 130) from None
+    assert store is not None  # made or opened above, or the command has ended
     directory = Path(resume or out)
     again = _resume_command(directory, executor, scheduler)
     try:

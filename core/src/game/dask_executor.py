@@ -178,7 +178,7 @@ class DaskExecutor:
         self._cluster = None
         self._lost = False
         self.job = job
-        self.client = None
+        self.client: Any = None
         address = None if scheduler is None else scheduler_address(scheduler)
         self.address = scheduler or "a new LocalCluster"
         if address is not None and address != scheduler:

@@ -46,7 +46,7 @@ from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import attrs
 import numpy as np
@@ -91,10 +91,10 @@ def _guard_exit() -> Iterator[None]:
         return
     pid, previous = os.getpid(), os._exit
 
-    def guarded(code: int) -> None:
+    def guarded(status: int) -> NoReturn:
         if os.getpid() == pid and threading.current_thread() is threading.main_thread():
-            raise _ProcessExit(code)
-        _os_exit(code)
+            raise _ProcessExit(status)
+        _os_exit(status)
 
     os._exit = guarded
     try:
@@ -246,6 +246,7 @@ class EvaluationJob:
                     )
 
     def _render(self, outcome: Outcome) -> Outcome:
+        assert self.renderer is not None  # only called with a renderer (see __call__)
         who = self.renderer_label
         try:
             frames = self.renderer.render(outcome, self.timesteps)

@@ -86,7 +86,7 @@ ARGUMENTS: dict[str, tuple[str, ...]] = {
     "domains": ("search_space", "variation", "evaluator", "renderer", "descriptors", "options",
                 "config", "presets", "help", "score"),
 }
-_REQUIRED = {kind: ("factory",) for kind in COMPONENT_KINDS}
+_REQUIRED: dict[str, tuple[str, ...]] = {kind: ("factory",) for kind in COMPONENT_KINDS}
 _REQUIRED["domains"] = ("search_space", "variation", "evaluator")
 #: a component name: what ``--set archive=NAME``, ``--descriptor NAME`` and comma lists can hold
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]*")
@@ -389,6 +389,7 @@ class Registry:
                     f"{_plugin_label(plugin)} registered {article} {noun} {problem}")
             what = f"{_plugin_label(plugin)} registered {noun} {name!r}"
             given = _bind(what, kind, args[1:], kwargs)
+            item: Component | Domain
             if kind == "domains":
                 item = _domain(what, name, plugin, given)
             else:

@@ -3,7 +3,14 @@
 from __future__ import annotations
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+)
 
 from .evaluation import Reporter
 
@@ -20,7 +27,7 @@ class RichReporter(Reporter):
         )
         self.gen_task = (None if n_gen is None else
                          self.progress.add_task("generations", total=n_gen, info=""))
-        self.work = None
+        self.work: TaskID | None = None
         self.capacity = 1
 
     def __enter__(self) -> RichReporter:

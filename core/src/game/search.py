@@ -187,7 +187,8 @@ class GenerationSearch:
             np.array(mine, dtype=np.int64),
             np.array([d.fitness_red if red else d.fitness_blue for d in rows], dtype=np.float64),
             np.array([space.size(ctx.genomes[sid]) for sid in mine], dtype=np.float64),
-            side_behaviours(ctx.comps.descriptor, np.stack([d.behaviour for d in rows]),
+            side_behaviours(ctx.comps.descriptor,
+                            np.stack([d.behaviour for d in rows]),  # type: ignore[misc]  # valid duels
                             self.side),
         )
         status = self.archive.add(*args)

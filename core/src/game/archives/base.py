@@ -129,7 +129,8 @@ class RowDistance:
     def __init__(self, metric: str, n: int, dim: int):
         self.cosine = metric == "cosine"
         self.out = np.empty(max(n, 1), dtype=_F32)
-        self.scratch = None if self.cosine else np.empty((max(n, 1), dim), dtype=_F32)
+        self.scratch: np.ndarray = (np.empty((0, dim), dtype=_F32) if self.cosine  # unused
+                                    else np.empty((max(n, 1), dim), dtype=_F32))
 
     def __call__(self, Y: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Distances from ``v`` to the ``len(Y)`` rows of ``Y``; a view of the internal buffer."""
