@@ -1,18 +1,33 @@
 """``game hearthbreaker ...``: the card-support table, elites against the starting deck, and
-deck codes in and out."""
+deck codes in and out.
+
+Errors a user can cause are raised as :class:`game.GameError`; the group (a
+:class:`game.CommandGroup`) prints each as one ``Error:`` line with exit status 2.
+"""
 
 from __future__ import annotations
 
+from collections import Counter
+
 import click
-from game.cliutil import SOLUTION_ID, json_text
+from game import (
+    BLUE,
+    RED,
+    SOLUTION_ID,
+    CommandGroup,
+    GameError,
+    Matchup,
+    Replayer,
+    executor_for,
+    json_text,
+    open_run,
+)
+
+from .cards import CLASSES, pool, support_table
+from .decks import DeckCodeError, deck_problem, from_code, to_code
 
 
-def _fail(message: str) -> None:
-    click.echo(f"Error: {message}", err=True)
-    raise SystemExit(2)
-
-
-@click.group()
+@click.group(cls=CommandGroup)
 def hearthbreaker() -> None:
     """The hearthbreaker domain's own commands."""
 
@@ -21,8 +36,6 @@ def hearthbreaker() -> None:
 @click.option("--markdown", is_flag=True, help="The full table as Markdown (CARDS.md).")
 def cards(markdown) -> None:
     """Which cards the engine supports (summary, or --markdown for the full table)."""
-    from .cards import CLASSES, pool, support_table
-
     if markdown:
         click.echo(support_table(), nl=False)
         return
@@ -34,22 +47,16 @@ def cards(markdown) -> None:
 
 
 def _open(directory: str):
-    """The run's store and replayer; one ``Error:`` line when it is not a hearthbreaker run."""
-    from game.analysis.replay import Replayer
-    from game.config import ConfigError
-    from game.store import RunStore, StoreError
-
-    store = None
+    """The run's store (read-only) and replayer; a :class:`GameError` when it is not a
+    hearthbreaker run."""
+    store = open_run(directory)
     try:
-        store = RunStore.open(directory)
         rep = Replayer.from_store(store)
-    except (StoreError, ConfigError) as exc:
-        if store is not None:
-            store.close()
-        _fail(str(exc))
-    if rep.config.plugin != "hearthbreaker":
+        if rep.config.plugin != "hearthbreaker":
+            raise GameError(f"{directory} is a {rep.config.plugin} run, not a hearthbreaker run")
+    except BaseException:
         store.close()
-        _fail(f"{directory} is a {rep.config.plugin} run, not a hearthbreaker run")
+        raise
     return store, rep
 
 
@@ -66,19 +73,15 @@ def _open(directory: str):
 @click.option("--json", "as_json", is_flag=True, help="Print every elite's score as JSON.")
 def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
     """Score a run's elites against the opponent class's starting deck (the paper's Fig.)."""
-    from game.executors import EvaluationJob
-    from game.model import BLUE, RED, Matchup
-    from game.plugins import PluginError, registry
-
     store, rep = _open(directory)
     try:
         rows = {r.generation: r for r in store.generation_rows()}
         with_elites = [g for g in sorted(rows) if store.elites(g)]
         if not with_elites:
-            _fail(f"the run at {directory} has no elites yet")
+            raise GameError(f"the run at {directory} has no elites yet")
         gen = with_elites[-1] if generation is None else generation
         if gen not in with_elites:
-            _fail(f"generation {gen} has no elites; choose from {with_elites}")
+            raise GameError(f"generation {gen} has no elites; choose from {with_elites}")
         side = rows[gen].side
         elites = store.elites(gen)
         ids = sorted({e.solution_id for e in elites})
@@ -90,11 +93,7 @@ def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
         seed = rep.config.duel_seed
         matchups = [Matchup(genomes[i], start, seed) if side == RED
                     else Matchup(start, genomes[i], seed) for i in ids]
-        try:
-            factory = registry().get("executors", executor).factory
-        except PluginError as exc:
-            _fail(str(exc))
-        engine = factory(job=EvaluationJob(evaluator), workers=workers)
+        engine = executor_for(evaluator, executor, workers)
         try:
             outcomes = engine.map(matchups)
         finally:
@@ -126,22 +125,20 @@ def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
 @click.argument("solution_id", type=SOLUTION_ID)
 def deck(directory, solution_id) -> None:
     """Print a stored deck's cards and its Hearthstone deck code."""
-    from .cards import pool
-    from .decks import deck_problem, to_code
-
     store, rep = _open(directory)
     try:
         row = store.solution(solution_id)
         if row is None:
-            _fail(f"no solution {solution_id} in the run at {directory}")
+            raise GameError(f"no solution {solution_id} in the run at {directory}")
         try:
             genome = rep.search_space.from_json(row.genome)
         except (KeyError, TypeError, ValueError) as exc:
-            _fail(f"solution {solution_id} of the run at {directory} is not a deck: {exc!r:.80}")
+            raise GameError(f"solution {solution_id} of the run at {directory} is not a deck: "
+                            f"{exc!r:.80}") from None
         problem = deck_problem(genome)
         if problem:
-            _fail(f"solution {solution_id} of the run at {directory} is not a valid deck: "
-                  f"{problem}")
+            raise GameError(f"solution {solution_id} of the run at {directory} is not a valid "
+                            f"deck: {problem}")
     finally:
         store.close()
     _print_deck(genome, pool())
@@ -149,8 +146,6 @@ def deck(directory, solution_id) -> None:
 
 
 def _print_deck(genome, p) -> None:
-    from collections import Counter
-
     click.echo(f"### {genome.hero} deck")
     for cid, n in sorted(Counter(genome.cards).items(),
                          key=lambda kv: (p.by_id[kv[0]].cost, p.by_id[kv[0]].name)):
@@ -163,13 +158,10 @@ def _print_deck(genome, p) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print the genome as JSON.")
 def decode(code, as_json) -> None:
     """Read a Hearthstone deck code (from the game client) into a genome."""
-    from .cards import pool
-    from .decks import DeckCodeError, from_code
-
     try:
         genome = from_code(code)
     except DeckCodeError as exc:
-        _fail(str(exc))
+        raise GameError(str(exc)) from None
     if as_json:
         click.echo(json_text({"class": genome.hero, "cards": list(genome.cards)}, indent=None))
     else:

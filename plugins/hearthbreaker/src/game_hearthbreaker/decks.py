@@ -37,7 +37,7 @@ from typing import Any
 
 import attrs
 import numpy as np
-from game.components import SearchSpace, Variation
+from game import SearchSpace, Variation
 
 from .cards import CLASSES, Card, Pool, pool
 

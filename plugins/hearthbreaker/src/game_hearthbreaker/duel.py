@@ -27,8 +27,7 @@ import random
 from collections.abc import Sequence
 
 import numpy as np
-from game.components import Descriptor, Evaluator
-from game.model import Matchup, Outcome
+from game import Descriptor, Evaluator, Matchup, Outcome
 
 from .agents import AGENTS
 from .cards import MINION, pool
