@@ -22,8 +22,8 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 os.environ.setdefault("GAME_LOAD_PLUGINS", "game-blotto")
 
 import numpy as np  # noqa: E402
-from game.evaluation import make_executor  # noqa: E402
 from game.config import build, resolve  # noqa: E402
+from game.evaluation import make_executor  # noqa: E402
 from game.model import Matchup  # noqa: E402
 
 

@@ -5,8 +5,8 @@ import pytest
 from game import hookimpl, plugins
 from game.archives import Elites
 from game.coevolution import Game, select_tasks, side_of
-from game.evaluation import Reporter
 from game.config import PRESETS, resolve
+from game.evaluation import Reporter
 from game.model import Outcome
 from game.store import RunStore
 from game.testing import run_content as content
