@@ -22,58 +22,60 @@ Departure from DESIGN.md section 5: candidates that entered no archive are not s
 ``store_all`` is set, because they cannot be ancestors of anything and would dominate the file
 (100,000 per generation at paper scale). Their ids are still allocated, so ids stay identical.
 
-Safety (a store is data that people exchange, and runs are long):
+Safety (a store is data that people exchange, and runs are long). Each rule lives in one module:
 
-- No pickle: checkpoints are JSON (:func:`dump_state`, exact for the generator's big
-  integers), checked before use (:func:`_state_problem`). A pickled checkpoint is refused,
-  never unpickled; a schema-1 store (pickled checkpoints) can be read (shown, analysed without
-  caching) but not resumed or written. The schema version is checked on every open; a newer or
-  unknown one is refused. Genomes are decoded and validated by the domain
-  (:meth:`RunStore.decode_genomes`) before anything plays them.
-- One writer per run directory: a writer (``game run``, ``game analyze``) holds an exclusive
-  ``flock`` on ``DIR/run.lock`` (its PID and command written in it) for its lifetime; a second
-  writer is refused naming that PID (a writer waits up to :data:`READER_WAIT_S` for readers
-  that hold the shared lock, then is refused). ``next_id`` never decreases and a checkpoint
-  older than the stored one is refused, so even a writer that bypassed the lock cannot move a
-  run back.
-- Readers (``mode="read"``) open with ``mode=ro`` (or ``immutable=1`` when no writer is active
-  and the store has no ``-wal`` file, holding a shared lock so that no writer starts
-  meanwhile): they never write, never set the journal mode and never create files beside the
-  store.
-- Every SQLite, JSON or blob error met while reading or writing becomes one
-  :class:`StoreError` naming the file ("the store is damaged", "the disk is full", ...);
-  a failed write is rolled back, so the store stays resumable.
-- What a store holds is checked before it is used (:meth:`RunStore.check`): every open checks
-  the schema and the config's types; ``game show`` and every writer (``game run --resume``,
-  ``game analyze``, ``game report``, before anything is written: nothing is ever written into a
-  damaged store) check in SQL that tasks, elites and duels name stored solutions and stored
-  generations, and that behaviours are float32 blobs of one length per generation. Page-level
-  damage is found by SQLite's ``PRAGMA quick_check``, which reads the whole file: measured on a
-  128 MB store, 0.13 s when the file is in the page cache and 2.0 s when it is not (about
-  1.6 s per 100 MB, over the 1 s per 100 MB a summary may cost), so writers and ``game analyze``
-  always run it, and ``game show`` only on stores up to :data:`QUICK_CHECK_READ_BYTES` (under
-  a second even from a cold disk); a larger store shown with damaged pages nobody reads shows.
+- :mod:`game.store_codec`: no pickle. Checkpoints are JSON (:func:`dump_state`, exact for the
+  generator's big integers, arrays and tuples), checked before use
+  (:func:`~game.store_codec.state_problem`); behaviours are float32 blobs (:func:`blob`,
+  :func:`unblob`). A pickled checkpoint is refused, never unpickled.
+- This module: the schema (:data:`SCHEMA`, :data:`SCHEMA_VERSION`). The version is checked on
+  every open; a newer or unknown one is refused; a schema-1 store (pickled checkpoints) can be
+  read (shown, analysed without caching) but not resumed or written. Genomes are decoded and
+  validated by the domain (:meth:`RunStore.decode_genomes`) before anything plays them.
+  ``next_id`` never decreases and a checkpoint older than the stored one is refused, so even a
+  writer that bypassed the lock cannot move a run back.
+- :mod:`game.store_lock`: one writer per run directory. A writer (``game run``, ``game
+  analyze``) holds an exclusive ``flock`` on ``DIR/run.lock`` (its PID and command written in
+  it) for its lifetime; a second writer is refused naming that PID (a writer waits up to
+  :data:`READER_WAIT_S` for readers that hold the shared lock, then is refused).
+- This module, :meth:`RunStore.open`: readers (``mode="read"``) open with ``mode=ro`` (or
+  ``immutable=1`` when no writer is active and the store has no ``-wal`` file, holding a shared
+  lock so that no writer starts meanwhile): they never write, never set the journal mode and
+  never create files beside the store.
+- :mod:`game.store_sqlite`: every SQLite, JSON or blob error met while reading or writing
+  becomes one :class:`StoreError` naming the file ("the store is damaged", "the disk is full",
+  ...); a failed write is rolled back, so the store stays resumable.
+- :mod:`game.store_checks`: what a store holds is checked before it is used
+  (:meth:`RunStore.check`): every open checks the schema and the config's types; ``game show``
+  and every writer (``game run --resume``, ``game analyze``, ``game report``, before anything
+  is written: nothing is ever written into a damaged store) check in SQL that tasks, elites and
+  duels name stored solutions and stored generations, and that behaviours are float32 blobs of
+  one length per generation. Page-level damage is found by SQLite's ``PRAGMA quick_check``,
+  which reads the whole file: measured on a 128 MB store, 0.13 s when the file is in the page
+  cache and 2.0 s when it is not (about 1.6 s per 100 MB, over the 1 s per 100 MB a summary may
+  cost), so writers and ``game analyze`` always run it, and ``game show`` only on stores up to
+  :data:`QUICK_CHECK_READ_BYTES` (under a second even from a cold disk); a larger store shown
+  with damaged pages nobody reads shows.
+
+The names of those modules that callers use are importable from here too (``from game.store
+import RunStore, StoreError, damaged, blob, unblob, dump_state, load_state``...).
 """
 
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import json
 import os
 import re
 import sqlite3
-import stat
-import time
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 from urllib.parse import quote
 
 import numpy as np
 
-from .config import CORE_OPTIONS, ConfigError, _typed
-from .errors import StoreError  # noqa: F401 (re-exported)
+from .errors import StoreError
 from .model import canonical_json
 from .rows import (
     DuelRow,
@@ -84,18 +86,33 @@ from .rows import (
     InsertRow,
     SolutionRow,
 )
+from .store_checks import QUICK_CHECK_READ_BYTES, check_config, check_content
+from .store_codec import (
+    BIT_GENERATORS,
+    blob,
+    decode_json,
+    dump_state,
+    load_state,
+    state_problem,
+    unblob,
+)
+from .store_lock import LOCKNAME, READER_WAIT_S, RunLock
+from .store_sqlite import Connection, damaged, guard
+
+__all__ = [
+    # defined here
+    "SCHEMA_VERSION", "READABLE_SCHEMAS", "FILENAME", "SCHEMA", "TABLES", "RunStore",
+    "open_run", "typed_rows", "solution_values", "duel_values",
+    # re-exported from the modules of the store's concerns
+    "StoreError", "QUICK_CHECK_READ_BYTES", "BIT_GENERATORS", "blob", "unblob", "dump_state",
+    "load_state", "LOCKNAME", "READER_WAIT_S", "Connection", "damaged",
+]
 
 #: 2: checkpoints are JSON (1: pickled, refused since it could run code)
 SCHEMA_VERSION = 2
 #: schemas that can still be read (never resumed nor written)
 READABLE_SCHEMAS = (1, 2)
 FILENAME = "run.sqlite"
-LOCKNAME = "run.lock"
-#: how long a writer waits for read commands (``game show``...) that hold the shared lock
-READER_WAIT_S = 10.0
-#: the largest store that readers (``game show``) check page by page (``PRAGMA quick_check``,
-#: about 1.6 s per 100 MB from a cold disk); writers check every store
-QUICK_CHECK_READ_BYTES = 48 * 2**20
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -135,31 +152,12 @@ CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, generation INTEGER, message TEXT NOT NULL);
 """
 
+
 class _OldSchema(Exception):
     """A store of an older schema, which can be read but not written."""
 
 
 TABLES = tuple(re.findall(r"CREATE TABLE IF NOT EXISTS (\w+)", SCHEMA))
-
-
-def blob(array: np.ndarray) -> bytes:
-    """A behaviour as a float32 blob."""
-    return np.ascontiguousarray(array, dtype=np.float32).tobytes()
-
-
-def damaged(where: Any, what: str) -> StoreError:
-    """The one-line error for a damaged store at ``where``: ``what`` is wrong with it."""
-    return StoreError(f"{where}: the store is damaged ({what}); restore it from a copy or run the "
-                      "experiment again")
-
-
-def unblob(data: bytes, where: Any = "the run store") -> np.ndarray:
-    """A float32 blob back as a 1-D array; :class:`StoreError` for a blob that is none."""
-    if not isinstance(data, bytes | memoryview) or len(data) % 4:
-        size = len(data) if isinstance(data, bytes | str) else type(data).__name__
-        raise StoreError(f"{where}: the store is damaged (a behaviour holds {size} bytes, not "
-                         "float32 values); restore it from a copy or run again")
-    return np.frombuffer(data, dtype=np.float32).copy()
 
 
 def typed_rows(rows: Iterable[Any], cls: type, call: str) -> list[Any]:
@@ -189,306 +187,6 @@ def duel_values(row: DuelRow) -> tuple[Any, ...]:
             None if row.behaviour is None else blob(row.behaviour))
 
 
-# -- checkpoint state as JSON (exact) ------------------------------------------------------
-
-def _plain(value: Any) -> Any:
-    """``value`` as JSON data, exactly: big ints stay ints, arrays and tuples are tagged."""
-    if value is None or isinstance(value, bool | int | float | str):
-        return value
-    if isinstance(value, np.bool_):
-        return bool(value)
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.floating):
-        return float(value)
-    if isinstance(value, np.ndarray):
-        return {"__ndarray__": value.dtype.str, "shape": list(value.shape),
-                "data": [_plain(v) for v in value.ravel().tolist()]}
-    if isinstance(value, tuple):
-        return {"__tuple__": [_plain(v) for v in value]}
-    if isinstance(value, list):
-        return [_plain(v) for v in value]
-    if isinstance(value, dict):
-        if not all(isinstance(k, str) for k in value):
-            raise TypeError(f"checkpoint state keys must be strings: {list(value)[:5]}")
-        if "__ndarray__" in value or "__tuple__" in value:
-            raise TypeError("checkpoint state uses a reserved key (__ndarray__, __tuple__)")
-        return {k: _plain(v) for k, v in value.items()}
-    raise TypeError(f"checkpoint state holds a {type(value).__name__}, which has no exact JSON "
-                    "form")
-
-
-def _unplain(d: dict[str, Any]) -> Any:
-    if "__ndarray__" in d:
-        dtype = np.dtype(d["__ndarray__"])
-        if dtype.kind not in "biufc" or dtype.itemsize > 16:  # numbers only: no objects
-            raise ValueError(f"an array of dtype {dtype} in a checkpoint")
-        return np.array(d["data"], dtype=dtype).reshape(d["shape"])
-    if "__tuple__" in d:
-        return tuple(d["__tuple__"])
-    return d
-
-
-#: the generators a checkpoint's ``rng`` may name (numpy's; default_rng makes PCG64)
-BIT_GENERATORS = ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64")
-_COUNTERS = ("evaluations", "invalid", "bootstrap", "inserts", "next_id")
-
-
-def _state_problem(state: Any) -> str | None:
-    """What is wrong with a decoded checkpoint state (None: a search can resume from it)."""
-    if not isinstance(state, dict):
-        return "is not a JSON object"
-    for key in _COUNTERS:
-        value = state.get(key)
-        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
-            return f"has no valid counter {key!r}"
-    reasons, timings = state.get("invalid_reasons"), state.get("timings")
-    if not isinstance(reasons, dict) or not all(
-            isinstance(v, int) and not isinstance(v, bool) for v in reasons.values()):
-        return "has no valid invalid_reasons"
-    if not isinstance(timings, dict) or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) for v in timings.values()):
-        return "has no valid timings"
-    rng = state.get("rng")
-    if not isinstance(rng, dict) or rng.get("bit_generator") not in BIT_GENERATORS:
-        return f"names no known random generator (one of {', '.join(BIT_GENERATORS)})"
-    try:
-        getattr(np.random, rng["bit_generator"])().state = rng
-    except (TypeError, ValueError, KeyError, OverflowError) as exc:
-        return f"holds a random generator state that numpy refuses ({exc})"
-    return None
-
-
-def dump_state(state: dict[str, Any]) -> str:
-    """A checkpoint state (the generator state and counters) as JSON text, exactly."""
-    return json.dumps(_plain(state), sort_keys=True)
-
-
-def load_state(text: str) -> dict[str, Any]:
-    """The inverse of :func:`dump_state` (plain data only: nothing is executed)."""
-    return json.loads(text, object_hook=_unplain)
-
-
-# -- the lock: one writer per run directory --------------------------------------------------
-
-class _Lock:
-    """A ``flock`` on ``DIR/run.lock``, shared by every store of this process on that file."""
-
-    held: dict[str, _Lock] = {}
-
-    def __init__(self, key: str, fd: int, exclusive: bool):
-        self.key, self.fd, self.exclusive, self.count = key, fd, exclusive, 1
-
-    @classmethod
-    def writer(cls, directory: Path, command: str) -> _Lock:
-        """The exclusive lock of ``directory`` (waits a little for readers, then refuses)."""
-        path = directory / LOCKNAME
-        key = os.path.realpath(path)
-        lock = cls.held.get(key)
-        if lock is not None and lock.exclusive:  # this process writes it already
-            lock.count += 1
-            return lock
-        if lock is None:
-            try:  # never through a link: a planted run.lock must not truncate another file
-                fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o644)
-            except OSError as exc:
-                why = ("it is a symbolic link; remove it" if path.is_symlink()
-                       else "the run directory must be writable")
-                raise StoreError(f"cannot write {path}: {exc.strerror}; {why}") from None
-            if not stat.S_ISREG(os.fstat(fd).st_mode):
-                os.close(fd)
-                raise StoreError(f"{path} is not a regular file; remove it")
-        else:
-            fd = lock.fd
-        deadline = time.monotonic() + READER_WAIT_S
-        while True:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                break
-            except BlockingIOError:
-                pass
-            holder = cls._holder(path)
-            if holder is not None:
-                if lock is None:
-                    os.close(fd)
-                raise StoreError(f"{directory} is being written by process {holder}; wait for "
-                                 "it or stop it")
-            if time.monotonic() > deadline:
-                if lock is None:
-                    os.close(fd)
-                raise StoreError(f"{directory} is being read by another process (game show, "
-                                 "lineage, compare...); try again when it has finished")
-            time.sleep(0.05)
-        try:
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, f"{os.getpid()} ({command})\n".encode(), 0)
-        except OSError as exc:
-            fcntl.flock(fd, fcntl.LOCK_UN)
-            os.close(fd)
-            raise StoreError(f"cannot write {path}: {exc.strerror}") from None
-        if lock is None:
-            lock = cls.held[key] = cls(key, fd, True)
-        else:
-            lock.exclusive, lock.count = True, lock.count + 1
-        return lock
-
-    @staticmethod
-    def _holder(path: Path) -> str | None:
-        """The writer holding ``path`` ("PID (command)"), or None when only readers hold it."""
-        try:
-            fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC | os.O_NOFOLLOW)
-        except OSError:
-            return "another process"
-        try:
-            try:
-                fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
-            except BlockingIOError:  # an exclusive holder: a writer
-                text = os.pread(fd, 200, 0).decode(errors="replace").strip()
-                text = "".join(c if c.isprintable() else "?" for c in text)[:100]
-                return text or "another process"
-            fcntl.flock(fd, fcntl.LOCK_UN)
-            return None
-        finally:
-            os.close(fd)
-
-    @classmethod
-    def reader(cls, directory: Path) -> tuple[_Lock | None, bool]:
-        """A shared lock (never creating ``run.lock``) and whether a writer is active."""
-        path = directory / LOCKNAME
-        key = os.path.realpath(path)
-        lock = cls.held.get(key)
-        if lock is not None:
-            lock.count += 1
-            return lock, lock.exclusive
-        try:
-            fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC | os.O_NOFOLLOW | os.O_NONBLOCK)
-        except OSError:  # no lock file (or a link): no writer of this version opened it here
-            return None, False
-        try:
-            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(fd)
-            return None, True
-        lock = cls.held[key] = cls(key, fd, False)
-        return lock, False
-
-    def release(self) -> None:
-        self.count -= 1
-        if self.count > 0:
-            return
-        del self.held[self.key]
-        with contextlib.suppress(OSError):
-            if self.exclusive:
-                os.ftruncate(self.fd, 0)
-            fcntl.flock(self.fd, fcntl.LOCK_UN)
-        os.close(self.fd)
-
-
-# -- errors: one line naming the file ------------------------------------------------------
-
-def _translate(path: Path, exc: sqlite3.Error) -> StoreError:
-    text = " ".join(str(exc).split()) or type(exc).__name__
-    low = text.lower()
-    run = path.parent
-    again = f"run the command again (a run continues with `game run --resume {run}`)"
-    if "full" in low:
-        why = (f"{path} could not be written ({text}): the disk is full; the last write was "
-               f"rolled back and the store is intact: free space, then {again}")
-    elif "disk i/o" in low:
-        why = (f"{path} could not be read or written ({text}): the disk is full or failing, or "
-               "the file is damaged; a failed write is rolled back and leaves the store intact: "
-               f"free space or check the disk, then {again}")
-    elif "readonly" in low or "read-only" in low:
-        why = (f"{path} cannot be written ({text}): it is read-only here; read it with game "
-               "show/analyze, or copy the run directory somewhere writable")
-    elif "locked" in low or "busy" in low:
-        why = f"{path} is locked by another process ({text}); wait for it and try again"
-    elif isinstance(exc, sqlite3.IntegrityError):
-        why = (f"{path}: a write conflicts with what the store holds ({text}): another process "
-               "wrote this run meanwhile, or the store is damaged")
-    elif "unable to open" in low:
-        why = f"{path} cannot be read or written ({text}); check the file and its directory"
-    else:
-        return damaged(path, text)
-    return StoreError(why)
-
-
-@contextlib.contextmanager
-def _guard(path: Path) -> Iterator[None]:
-    try:
-        yield
-    except sqlite3.Error as exc:
-        raise _translate(path, exc) from None
-
-
-class _Cursor:
-    """A cursor whose rows are fetched under the store's error translation."""
-
-    def __init__(self, cursor: sqlite3.Cursor, path: Path):
-        self._cursor, self._path = cursor, path
-
-    def __iter__(self) -> Iterator[Any]:
-        with _guard(self._path):
-            yield from self._cursor
-
-    def fetchone(self) -> Any:
-        with _guard(self._path):
-            return self._cursor.fetchone()
-
-    def fetchall(self) -> list[Any]:
-        with _guard(self._path):
-            return self._cursor.fetchall()
-
-    def fetchmany(self, size: int = 1) -> list[Any]:
-        with _guard(self._path):
-            return self._cursor.fetchmany(size)
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._cursor, name)
-
-
-class Connection:
-    """A ``sqlite3.Connection`` whose every error is a one-line :class:`StoreError` naming
-    the store (damaged, disk full, read-only, ...); ``with conn:`` is one transaction."""
-
-    def __init__(self, conn: sqlite3.Connection, path: Path):
-        self.raw, self.path = conn, path
-
-    def execute(self, sql: str, params: Any = ()) -> _Cursor:
-        with _guard(self.path):
-            return _Cursor(self.raw.execute(sql, params), self.path)
-
-    def executemany(self, sql: str, rows: Iterable[Any]) -> _Cursor:
-        with _guard(self.path):
-            return _Cursor(self.raw.executemany(sql, rows), self.path)
-
-    def executescript(self, script: str) -> _Cursor:
-        with _guard(self.path):
-            return _Cursor(self.raw.executescript(script), self.path)
-
-    def commit(self) -> None:
-        with _guard(self.path):
-            self.raw.commit()
-
-    def __enter__(self) -> Connection:
-        self.raw.__enter__()
-        return self
-
-    def __exit__(self, *exc: Any) -> Any:
-        try:
-            return self.raw.__exit__(*exc)
-        except sqlite3.Error as error:  # the commit failed (a full disk): nothing half-done
-            with contextlib.suppress(sqlite3.Error):
-                self.raw.rollback()
-            raise _translate(self.path, error) from None
-
-    def close(self) -> None:
-        self.raw.close()
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self.raw, name)
-
-
 class RunStore:
     """One run's SQLite store. Use :meth:`create` for a new run, :meth:`open` to read or resume.
 
@@ -497,7 +195,7 @@ class RunStore:
     """
 
     def __init__(self, path: Path, conn: sqlite3.Connection | Connection, *,
-                 lock: _Lock | None = None, writable: bool = True, read_only_reason: str = ""):
+                 lock: RunLock | None = None, writable: bool = True, read_only_reason: str = ""):
         self.path = path
         self.conn = conn if isinstance(conn, Connection) else Connection(conn, path)
         self._lock = lock
@@ -521,7 +219,7 @@ class RunStore:
         except OSError as exc:
             raise StoreError(f"cannot create the run directory {directory}: {exc.strerror}; "
                              "choose another --out") from None
-        lock = _Lock.writer(directory, command)
+        lock = RunLock.writer(directory, command)
         try:
             if path.exists():
                 raise StoreError(f"{directory} already holds a run; use --resume {directory} "
@@ -616,12 +314,12 @@ class RunStore:
 
     @classmethod
     def _open_reader(cls, path: Path) -> RunStore:
-        lock, writer_active = _Lock.reader(path.parent)
+        lock, writer_active = RunLock.reader(path.parent)
         wal = path.with_name(path.name + "-wal")
         # immutable: no lock, no -wal/-shm created; only while no writer can change the file
         how = "mode=ro" if writer_active or wal.exists() else "mode=ro&immutable=1"
         try:
-            with _guard(path):
+            with guard(path):
                 conn = sqlite3.connect(f"file:{quote(os.path.abspath(path))}?{how}", uri=True,
                                        isolation_level="DEFERRED")
             store = cls(path, conn, lock=lock, writable=False,
@@ -636,10 +334,10 @@ class RunStore:
 
     @classmethod
     def _open_writer(cls, path: Path, command: str) -> RunStore:
-        lock = _Lock.writer(path.parent, command)
+        lock = RunLock.writer(path.parent, command)
         raw = None
         try:
-            with _guard(path):
+            with guard(path):
                 raw = sqlite3.connect(path, isolation_level="DEFERRED")
             store = cls(path, raw, lock=lock)
             # the schema is read before anything is written (journal_mode writes the header)
@@ -650,7 +348,7 @@ class RunStore:
                     "pickled format, which GAME no longer loads since it could run code); it "
                     "can be read (game show, analyze without caching) but not written")
             store.check(pages=True)  # nothing is written into a damaged store
-            with _guard(path):
+            with guard(path):
                 raw.execute("PRAGMA busy_timeout=10000")
                 raw.execute("PRAGMA journal_mode=WAL")
                 raw.execute("PRAGMA synchronous=NORMAL")
@@ -663,7 +361,8 @@ class RunStore:
 
     def _check_schema(self) -> int:
         """The store's schema version; :class:`StoreError` for no store, a newer or unknown
-        schema, or missing tables."""
+        schema, missing tables, or a stored config that fails
+        :func:`~game.store_checks.check_config`."""
         tables = {r[0] for r in self.conn.execute(
             "SELECT name FROM sqlite_master WHERE type = 'table'")}
         if "meta" not in tables:
@@ -686,26 +385,8 @@ class RunStore:
             config = self.meta("config")
         except KeyError:
             raise self._damaged("meta holds no config") from None
-        if not isinstance(config, dict) or not isinstance(config.get("plugin"), str):
-            raise self._damaged("the config in meta is not a run's settings")
-        self._check_config_types(config)
+        check_config(config, self.path)
         return version
-
-    def _check_config_types(self, config: dict[str, Any]) -> None:
-        """Refuse a stored config whose core settings have the wrong types (``n_gen="ten"``):
-        only types, since a config a newer GAME wrote may hold keys and bounds this one lacks."""
-
-        for key, option in CORE_OPTIONS.items():
-            if key in config:
-                try:
-                    _typed(key, config[key], option.default)
-                except ConfigError:
-                    raise self._damaged(f"the config in meta has {key} = {config[key]!r}, not "
-                                        f"a {type(option.default).__name__}") from None
-        for key in ("components", "domain", "descriptor"):
-            if not isinstance(config.get(key, {}), dict):
-                raise self._damaged(f"the config in meta has {key} = {config[key]!r}, not a "
-                                    "table")
 
     def check(self, pages: bool | None = None) -> None:
         """Refuse a damaged store with one :class:`StoreError` naming it ("the store is
@@ -713,47 +394,8 @@ class RunStore:
         solution or a generation the store does not hold, and behaviours that are not float32
         blobs of one length per generation. ``pages``: also run SQLite's ``PRAGMA
         quick_check`` (reads the whole file; ``None``: only on stores up to
-        :data:`QUICK_CHECK_READ_BYTES`)."""
-        if pages is None:
-            try:
-                pages = self.path.stat().st_size <= QUICK_CHECK_READ_BYTES
-            except OSError:
-                pages = False
-        if pages:
-            problems = [r[0] for r in self.conn.execute("PRAGMA quick_check(1)")]
-            if problems != ["ok"]:
-                first = " ".join(str(problems[0] if problems else "no answer").split())[:200]
-                raise self._damaged(f"SQLite's quick_check fails: {first}")
-        for table, what, column in (("tasks", "task", "idx"), ("elites", "elite", "cell"),
-                                    ("tournament", "duel", "idx")):
-            for ref in (("red_id", "blue_id") if table == "tournament" else ("solution_id",)):
-                row = self.conn.execute(
-                    f"SELECT generation, {column}, {ref} FROM {table} WHERE NOT EXISTS"
-                    f" (SELECT 1 FROM solutions WHERE id = {table}.{ref}) LIMIT 1").fetchone()
-                if row is not None:
-                    raise self._damaged(f"{what} {row[1]} of generation {row[0]} names solution "
-                                        f"{row[2]}, which is not in the solutions table")
-            row = self.conn.execute(
-                f"SELECT generation FROM {table} WHERE NOT EXISTS (SELECT 1 FROM generations"
-                f" WHERE generation = {table}.generation) LIMIT 1").fetchone()
-            if row is not None:
-                raise self._damaged(f"generation {row[0]} has {table} but no row in the "
-                                    "generations table")
-        for table, what in (("elites", "elite"), ("tournament", "duel")):
-            row = self.conn.execute(
-                f"SELECT generation, typeof(behaviour), length(behaviour) FROM {table}"
-                " WHERE behaviour IS NOT NULL AND (typeof(behaviour) != 'blob'"
-                " OR length(behaviour) % 4 != 0) LIMIT 1").fetchone()
-            if row is not None:
-                raise self._damaged(f"a{'n' if what[0] == 'e' else ''} {what} behaviour of "
-                                    f"generation {row[0]} is a {row[1]} of {row[2]} bytes, not "
-                                    "float32 values")
-            row = self.conn.execute(
-                f"SELECT generation FROM {table} WHERE behaviour IS NOT NULL GROUP BY generation"
-                " HAVING COUNT(DISTINCT length(behaviour)) > 1 LIMIT 1").fetchone()
-            if row is not None:
-                raise self._damaged(f"the {what} behaviours of generation {row[0]} have "
-                                    "different lengths")
+        :data:`QUICK_CHECK_READ_BYTES`). See :mod:`game.store_checks`."""
+        check_content(self.conn, self.path, pages)
 
     @staticmethod
     def _connect(path: Path) -> sqlite3.Connection:
@@ -764,15 +406,15 @@ class RunStore:
         return conn
 
     def _json(self, text: Any, what: str) -> Any:
-        try:
-            return json.loads(text)
-        except (TypeError, ValueError):
-            raise self._damaged(f"{what} is not valid JSON") from None
+        """JSON text of this store decoded (:func:`~game.store_codec.decode_json`)."""
+        return decode_json(text, self.path, what)
 
     def _damaged(self, what: str) -> StoreError:
+        """:func:`damaged` for this store."""
         return damaged(self.path, what)
 
     def _unblob(self, data: Any) -> np.ndarray:
+        """:func:`unblob` for this store."""
         return unblob(data, self.path)
 
     def __enter__(self) -> RunStore:
@@ -1050,7 +692,7 @@ class RunStore:
         except (TypeError, ValueError):
             raise self._damaged(f"the checkpoint of generation {generation} is not valid "
                                 "JSON") from None
-        problem = _state_problem(state)
+        problem = state_problem(state)
         if problem:
             raise self._damaged(f"the checkpoint of generation {generation} {problem}")
         return state
