@@ -37,6 +37,7 @@ from .evaluation import make_executor
 from .plugins import call_hook, plugin_manager, registry
 from .progress import RichReporter
 from .schedule import last_generation
+from .skeleton import write_plugin
 from .store import FILENAME, RunStore
 from .summary import print_summary, summarise
 
@@ -315,6 +316,16 @@ def show(directory, as_json) -> None:
         click.echo(json_text(summary))
         return
     print_summary(summary)
+
+
+@cli.command("new-plugin")
+@click.argument("name")
+@click.option("--out", default=".", show_default=True, type=click.Path(file_okay=False),
+              help="Folder in which to write game-NAME/ (created when missing).")
+def new_plugin(name, out) -> None:
+    """Write game-NAME/, a working domain plugin to start from (see its README.md)."""
+    target = write_plugin(name, out)
+    click.echo(f"Wrote {target}: pip install -e {target} && pytest {target}")
 
 
 def main() -> None:

@@ -1,7 +1,7 @@
 """The example domain passes the conformance suite every domain plugin runs."""
 
 import numpy as np
-from game.model import Matchup
+from game import Matchup
 from game.testing import DomainConformance
 
 
