@@ -10,6 +10,7 @@ from __future__ import annotations
 import pluggy
 
 hookspec = pluggy.HookspecMarker("game")
+#: the marker of a hook implementation: ``@hookimpl`` on a function named after a hook
 hookimpl = pluggy.HookimplMarker("game")
 
 

@@ -15,9 +15,13 @@ from typing import Any, Literal
 import attrs
 import numpy as np
 
+#: a side of a duel
 Side = Literal["red", "blue"]
+#: the side that evolves in odd generations
 RED: Side = "red"
+#: the side of generation 0's random tasks, evolved in even generations
 BLUE: Side = "blue"
+#: both sides, Red first
 SIDES: tuple[Side, Side] = (RED, BLUE)
 
 #: Features longer than this (numbers per feature) are not stored with tournament duels
