@@ -15,11 +15,11 @@ from typing import Any, Literal
 import attrs
 import numpy as np
 
-#: a side of a duel
+#: a side of a duel: ``RED`` or ``BLUE``
 Side = Literal["red", "blue"]
-#: the side that evolves in odd generations
+#: the red side
 RED: Side = "red"
-#: the side of generation 0's random tasks, evolved in even generations
+#: the blue side
 BLUE: Side = "blue"
 #: both sides, Red first
 SIDES: tuple[Side, Side] = (RED, BLUE)
