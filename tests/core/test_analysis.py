@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from game import hookimpl, plugins
-from game.analysis import analyze, tournament_points
+from game.analysis import analyze
 from game.analysis.compare import compare
 from game.analysis.elo import elo_ratings
 from game.analysis.lineage import ancestry
-from game.analysis.measures import coverage_qd, entropy, grid_cells, novelty
+from game.analysis.measures import coverage_qd, entropy, grid_cells, novelty, side_measures
+from game.analysis.points import tournament_points
+from game.analysis.results import Grid, Sides
 from game.analysis.tournament import AnalysisError, parse_generations
 from game.cli import cli
 from game.coevolution import Game
@@ -92,31 +94,26 @@ def _two_by_two_tournament():
 
 
 def test_side_measures_divide_by_every_cell_of_the_grid():
-    from game.analysis import side_measures
-
     t = _two_by_two_tournament()
     s = np.array([[0.2, 0.6], [1.0, 0.4]])  # Red's score in duel (red row, blue column)
     xy = np.array([[[0.01, 0.01], [0.02, 0.02]], [[0.55, 0.55], [0.99, 0.99]]])
     # PCA grid, 10 x 10 = 100 cells: the duels fall in cells 0, 0, 55 and 99, so 3 of 100 are
     # occupied. Red's elites: cell 0 max(0.2, 0.6), cell 55 1.0, cell 99 0.4 -> QD 2.0 / 100.
     # Blue scores 1 - s: cell 0 max(0.8, 0.4), cell 55 0.0, cell 99 0.6 -> QD 1.4 / 100.
-    out = side_measures(t, s, {"red": xy, "blue": xy}, False, 10, 0.1)
-    assert out["coverage"] == {"red": {"1": pytest.approx(0.03)},
-                               "blue": {"2": pytest.approx(0.03)}}
-    assert out["qd_score"] == {"red": {"1": pytest.approx(0.02)},
-                               "blue": {"2": pytest.approx(0.014)}}
+    out = side_measures(t, s, Sides(xy, xy), Grid(bins=10))
+    assert out.coverage == Sides({1: pytest.approx(0.03)}, {2: pytest.approx(0.03)})
+    assert out.qd_score == Sides({1: pytest.approx(0.02)}, {2: pytest.approx(0.014)})
     # the paper's 100 x 100 grid: cells (1, 1), (2, 2), (55, 55), (99, 99), 4 of 10 000
-    out = side_measures(t, s, {"red": xy, "blue": xy}, False, 100, 0.1)
-    assert out["coverage"]["red"]["1"] == pytest.approx(4 / 10_000)
+    out = side_measures(t, s, Sides(xy, xy), Grid(bins=100))
+    assert out.coverage.red[1] == pytest.approx(4 / 10_000)
     # raw 2-D behaviours on cells of side 0.25 over [0, 1]^2: 4 x 4 = 16 cells; the points
     # fall in cells (0, 0), (0, 0), (2, 2), (3, 3): 3 of 16
-    out = side_measures(t, s, {"red": xy, "blue": xy}, True, 100, 0.25)
-    assert out["coverage"]["red"]["1"] == pytest.approx(3 / 16)
-    assert out["qd_score"]["red"]["1"] == pytest.approx(2.0 / 16)
+    out = side_measures(t, s, Sides(xy, xy), Grid(bin_size=0.25, plane="min-max"))
+    assert out.coverage.red[1] == pytest.approx(3 / 16)
+    assert out.qd_score.red[1] == pytest.approx(2.0 / 16)
 
 
 def test_coverage_and_qd_score_are_also_cumulative_over_generations():
-    from game.analysis import side_measures
     from game.analysis.tournament import Tournament
 
     # Red tasks 1 (gen 1) and 2 (gen 3), Blue tasks 3 (gen 2) and 4 (gen 4); 10 x 10 grid
@@ -128,26 +125,21 @@ def test_coverage_and_qd_score_are_also_cumulative_over_generations():
     s = np.array([[0.2, 0.6], [1.0, 0.4]])  # Red's score; Blue's is 1 - s
     # duel cells: (1, 3) -> 0, (1, 4) -> 55, (2, 3) -> 0, (2, 4) -> 99
     xy = np.array([[[0.01, 0.01], [0.55, 0.55]], [[0.01, 0.02], [0.99, 0.99]]])
-    out = side_measures(t, s, {"red": xy, "blue": xy}, False, 10, 0.1)
+    out = side_measures(t, s, Sides(xy, xy), Grid(bins=10))
     # Red gen 1: cells 0 (0.2), 55 (0.6); gen 3: cells 0 (1.0), 99 (0.4)
     # cumulative at gen 3: cells 0 max(0.2, 1.0), 55 0.6, 99 0.4 -> 3 cells, QD 2.0 / 100
-    assert out["coverage"]["red"] == {"1": pytest.approx(0.02), "3": pytest.approx(0.02)}
-    assert out["qd_score"]["red"] == {"1": pytest.approx(0.008), "3": pytest.approx(0.014)}
-    assert out["coverage_cumulative"]["red"] == {"1": pytest.approx(0.02),
-                                                 "3": pytest.approx(0.03)}
-    assert out["qd_score_cumulative"]["red"] == {"1": pytest.approx(0.008),
-                                                 "3": pytest.approx(0.02)}
+    assert out.coverage.red == {1: pytest.approx(0.02), 3: pytest.approx(0.02)}
+    assert out.qd_score.red == {1: pytest.approx(0.008), 3: pytest.approx(0.014)}
+    assert out.coverage_cumulative.red == {1: pytest.approx(0.02), 3: pytest.approx(0.03)}
+    assert out.qd_score_cumulative.red == {1: pytest.approx(0.008), 3: pytest.approx(0.02)}
     # Blue gen 2: cell 0 max(0.8, 0.0); gen 4: cells 55 (0.4), 99 (0.6)
     # cumulative at gen 4: cells 0 0.8, 55 0.4, 99 0.6 -> 3 cells, QD 1.8 / 100
-    assert out["coverage"]["blue"] == {"2": pytest.approx(0.01), "4": pytest.approx(0.02)}
-    assert out["coverage_cumulative"]["blue"] == {"2": pytest.approx(0.01),
-                                                  "4": pytest.approx(0.03)}
-    assert out["qd_score_cumulative"]["blue"] == {"2": pytest.approx(0.008),
-                                                  "4": pytest.approx(0.018)}
+    assert out.coverage.blue == {2: pytest.approx(0.01), 4: pytest.approx(0.02)}
+    assert out.coverage_cumulative.blue == {2: pytest.approx(0.01), 4: pytest.approx(0.03)}
+    assert out.qd_score_cumulative.blue == {2: pytest.approx(0.008), 4: pytest.approx(0.018)}
 
 
 def test_a_2d_plane_is_min_max_normalised_before_binning_unless_raw_units():
-    from game.analysis import side_measures
     from game.analysis.measures import minmax, unit_bin_cells
 
     # raw points (0.1, 0.1), (0.12, 0.12), (0.2, 0.2): min-max -> (0, 0), (0.2, 0.2), (1, 1)
@@ -162,11 +154,11 @@ def test_a_2d_plane_is_min_max_normalised_before_binning_unless_raw_units():
     raw = np.array([[[0.1, 0.1], [0.12, 0.12]], [[0.2, 0.2], [0.2, 0.2]]])
     (norm,) = minmax([raw])
     # min-max: cells 0, 0, 15, 15 -> 2 of 16; raw units: all four in cell (0, 0) -> 1 of 16
-    out = side_measures(t, s, {"red": norm, "blue": norm}, True, 100, 0.25)
-    assert out["coverage"]["red"]["1"] == pytest.approx(2 / 16)
-    assert out["qd_score"]["red"]["1"] == pytest.approx((0.6 + 1.0) / 16)
-    out = side_measures(t, s, {"red": raw, "blue": raw}, True, 100, 0.25, raw_units=True)
-    assert out["coverage"]["red"]["1"] == pytest.approx(1 / 16)
+    out = side_measures(t, s, Sides(norm, norm), Grid(bin_size=0.25, plane="min-max"))
+    assert out.coverage.red[1] == pytest.approx(2 / 16)
+    assert out.qd_score.red[1] == pytest.approx((0.6 + 1.0) / 16)
+    out = side_measures(t, s, Sides(raw, raw), Grid(bin_size=0.25, plane="raw"))
+    assert out.coverage.red[1] == pytest.approx(1 / 16)
 
 
 def test_novelty_counts_ranking_vectors_not_seen_before():
@@ -196,37 +188,38 @@ def test_generations_are_parsed_and_checked():
 def test_analyze_plays_every_pair_reuses_the_runs_duels_and_is_stored(tmp_path):
     store = make_run(tmp_path)
     result = analyze(store)
-    assert result["generations"] == {"red": [1, 3], "blue": [2, 4]}
+    assert result.generations == Sides((1, 3), (2, 4))
     red = {i for g in (1, 3) for i in store.tasks(g)}
     blue = {i for g in (2, 4) for i in store.tasks(g)}
     rows = store.conn.execute("SELECT red_id, blue_id, fitness_red FROM analysis_duels").fetchall()
     assert {(r, b) for r, b, _ in rows} == {(r, b) for r in red for b in blue}
-    assert result["duels"] == len(red) * len(blue)
+    assert result.duels == len(red) * len(blue)
     # the run's own tournament of generation 2 (Blue's new tasks vs Red's) is among them
     played = {(r, b): f for r, b, f in rows}
     for d in store.duels(2):
         assert played[(d.red_id, d.blue_id)] == d.fitness_red
-    assert store.meta("analysis")["elo"] == result["elo"]
-    assert set(result["ratings"]) == {str(i) for i in red | blue}
-    for side in ("red", "blue"):
-        for g in map(str, result["generations"][side]):
-            assert 0 < result["coverage"][side][g] <= 1
-            assert 0 <= result["qd_score"][side][g] <= result["coverage"][side][g]
-            assert 0 <= result["novelty"][side][g] <= 1
-    assert result["novelty"]["red"]["1"] == 1.0  # the first generation is all new
-    for side in ("red", "blue"):  # cumulative: never below the generation's, never falling
-        gens = list(map(str, result["generations"][side]))
-        for key in ("coverage", "qd_score"):
-            cum = [result[f"{key}_cumulative"][side][g] for g in gens]
-            assert cum[0] == result[key][side][gens[0]] and cum == sorted(cum)
-            assert all(c >= result[key][side][g] for c, g in zip(cum, gens, strict=True))
+    assert store.meta("analysis")["elo"] == result.to_json()["elo"]
+    assert set(result.ratings) == red | blue
+    for side, gens in result.generations.items():
+        for g in gens:
+            assert 0 < result.coverage.of(side)[g] <= 1
+            assert 0 <= result.qd_score.of(side)[g] <= result.coverage.of(side)[g]
+            assert 0 <= result.novelty.of(side)[g] <= 1
+    assert result.novelty.red[1] == 1.0  # the first generation is all new
+    for side, gens in result.generations.items():  # cumulative: never below, never falling
+        for each, cumulative in ((result.coverage, result.coverage_cumulative),
+                                 (result.qd_score, result.qd_score_cumulative)):
+            cum = [cumulative.of(side)[g] for g in gens]
+            assert cum[0] == each.of(side)[gens[0]] and cum == sorted(cum)
+            assert all(c >= each.of(side)[g] for c, g in zip(cum, gens, strict=True))
     points = tournament_points(store)
-    assert points["xy"].shape == (len(rows), 2)
-    assert points["xy"].min() >= 0 and points["xy"].max() <= 1
-    # a second analysis plays nothing new and gives the same numbers
+    assert points.xy.shape == (len(rows), 2)
+    assert points.xy.min() >= 0 and points.xy.max() <= 1
+    # a second analysis plays nothing new and gives the same numbers (timings aside)
     again = analyze(store, executor="nope-never-built")
-    assert {k: v for k, v in again.items() if k != "timings"} == {
-        k: v for k, v in result.items() if k != "timings"}
+    assert again == result
+    assert {k: v for k, v in again.to_json().items() if k != "timings"} == {
+        k: v for k, v in result.to_json().items() if k != "timings"}
 
 
 def test_analysed_duels_replay_to_the_same_fitness(tmp_path):
@@ -248,11 +241,11 @@ def test_analysed_duels_replay_to_the_same_fitness(tmp_path):
 
 def test_seed_robustness_reports_changes_and_rank_correlation(tmp_path):
     store = make_run(tmp_path, n_gen=2)
-    robust = analyze(store, robustness_seed=12345)["seed_robustness"]
-    assert robust["seed"] == 12345
-    assert robust["mean_absolute_fitness_change_red"] > 0  # blotto's noise depends on the seed
-    assert -1 <= robust["elo_spearman"] <= 1
-    assert robust["mean_fitness_change_red"] == pytest.approx(-robust["mean_fitness_change_blue"])
+    robust = analyze(store, robustness_seed=12345).seed_robustness
+    assert robust.seed == 12345
+    assert robust.mean_absolute_fitness_change.red > 0  # blotto's noise depends on the seed
+    assert -1 <= robust.elo_spearman <= 1
+    assert robust.mean_fitness_change.red == pytest.approx(-robust.mean_fitness_change.blue)
     # the run's own duel seed (or a negative one, which means it) would compare the run with
     # itself: perfect robustness by construction, so it is refused
     own = resolve(None, file=store.meta("config")).duel_seed
@@ -307,7 +300,7 @@ def test_behavioural_complexity_from_action_counts(tmp_path):
         result = analyze(store)
     finally:
         plugins.unregister_plugin("acting-plugin")
-    assert result["complexity"] == {"red": {"1": 1.0}, "blue": {"2": 0.0}}
+    assert result.complexity == Sides({1: 1.0}, {2: 0.0})
 
 
 def test_behavioural_complexity_reads_atomic_counts_first(tmp_path):
@@ -347,7 +340,7 @@ def test_behavioural_complexity_reads_atomic_counts_first(tmp_path):
         result = analyze(store)
     finally:
         plugins.unregister_plugin("acting-plugin")
-    assert result["complexity"] == {"red": {"1": 2.0}, "blue": {"2": 1.0}}
+    assert result.complexity == Sides({1: 2.0}, {2: 1.0})
 
 
 def test_compare_two_seeds_of_two_presets(tmp_path):
@@ -362,12 +355,13 @@ def test_compare_two_seeds_of_two_presets(tmp_path):
             stores.append(store)
             names.append(name)
     result = compare(stores, names, top=5)
-    assert [v["label"] for v in result["variants"]] == ["fitness=so", "fitness=mo"]
-    assert len(result["elo"]["game-so-1"]) == 10  # 5 per side
-    (test,) = result["mann_whitney"]
-    assert 0 <= test["p"] <= 1 and test["p_bonferroni"] == test["p"]
-    assert [row["run"] for row in result["table"]] == names
-    assert all(0 < row["coverage_red"] <= 1 for row in result["table"])
+    assert [v.label for v in result.variants] == ["fitness=so", "fitness=mo"]
+    assert [v.runs for v in result.variants] == [tuple(names[:2]), tuple(names[2:])]
+    assert len(result.elo["game-so-1"]) == 10  # 5 per side
+    (test,) = result.mann_whitney
+    assert 0 <= test.p <= 1 and test.p_bonferroni == test.p
+    assert [row.run for row in result.table] == names
+    assert all(0 < row.coverage.red <= 1 for row in result.table)
 
 
 def test_compare_refuses_runs_of_different_domain_settings(tmp_path):
@@ -416,24 +410,27 @@ def test_a_per_side_descriptor_is_analysed_on_each_sides_own_half(tmp_path):
     # the reference's: each side's plane min-max normalised; raw_units: the raw allocations
     for raw_units in (False, True):
         result = analyze(store, raw_units=raw_units)
-        assert result["per_side"] is True and result["pca"] is None
-        assert result["grid"] == {"bin_size": 0.1, "plane": "raw" if raw_units else "min-max"}
+        assert result.per_side is True and result.pca is None
+        assert result.grid.to_json() == {"bin_size": 0.1,
+                                         "plane": "raw" if raw_units else "min-max"}
         for side in ("red", "blue"):
             points = tournament_points(store, side)
-            assert len(points["xy"])
-            raw = np.array([genomes[int(i)] for i in points[f"{side}_id"]], float)
+            assert len(points.xy)
+            ids = points.red_id if side == "red" else points.blue_id
+            raw = np.array([genomes[int(i)] for i in ids], float)
             lo, hi = raw.min(axis=0), raw.max(axis=0)
             expected = raw if raw_units else (raw - lo) / np.where(hi > lo, hi - lo, 1)
-            np.testing.assert_allclose(points["xy"], expected, atol=1e-6)
-            for g in map(str, result["generations"][side]):
-                assert 0 < result["coverage"][side][g] <= 1
+            np.testing.assert_allclose(points.xy, expected, atol=1e-6)
+            for g in result.generations.of(side):
+                assert 0 < result.coverage.of(side)[g] <= 1
     # higher-dimensional halves: one PCA per side, its own points for each side
     store = make_run(tmp_path, "pca", n_gen=2, components={"descriptor": "features"},
                      descriptor={"names": "allocations", "per_side": True})
     result = analyze(store)
-    assert set(result["pca"]["explained_by_side"]) == {"red", "blue"}
+    assert set(result.to_json()["pca"]["explained_by_side"]) == {"red", "blue"}
+    assert result.pca.by_side.red == result.pca.ratio != result.pca.by_side.blue
     red, blue = tournament_points(store, "red"), tournament_points(store, "blue")
-    assert red["xy"].shape == blue["xy"].shape and not np.allclose(red["xy"], blue["xy"])
+    assert red.xy.shape == blue.xy.shape and not np.allclose(red.xy, blue.xy)
 
 
 def test_compare_bins_a_raw_2d_descriptor_per_side(tmp_path):
@@ -442,10 +439,9 @@ def test_compare_bins_a_raw_2d_descriptor_per_side(tmp_path):
                     descriptor={"names": "allocations", "per_side": True})
     stores = [make_run(tmp_path, f"s{seed}", seed=seed, **settings) for seed in (1, 2)]
     result = compare(stores, ["s1", "s2"], top=3, bin_size=0.25)
-    assert result["pca"] is None and result["grid"] == {"bin_size": 0.25, "plane": "min-max"}
-    for row in result["table"]:
-        for side in ("red", "blue"):
+    assert result.pca is None and result.grid == Grid(bin_size=0.25, plane="min-max")
+    for row in result.table:
+        for _, coverage in row.coverage.items():
             # at most 16 cells of side 0.25 in the unit square
-            assert row[f"coverage_{side}"] * 16 == pytest.approx(round(row[f"coverage_{side}"]
-                                                                       * 16))
-            assert 0 < row[f"coverage_{side}"] <= 1
+            assert coverage * 16 == pytest.approx(round(coverage * 16))
+            assert 0 < coverage <= 1

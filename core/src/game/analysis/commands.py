@@ -8,6 +8,7 @@ group prints each as one ``Error:`` line (this module never imports the command 
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from contextlib import nullcontext
 from pathlib import Path
 
@@ -21,10 +22,11 @@ from ..evaluation import Reporter
 from ..progress import RichReporter
 from ..schedule import last_generation
 from ..store import RunStore
-from . import analyze as run_analysis
-from . import stored
 from .compare import compare as run_compare
 from .lineage import ancestry
+from .pipeline import analyze as run_analysis
+from .pipeline import stored
+from .results import Analysis, ComparisonRow
 from .tournament import AnalysisError, parse_generations, run_config
 
 
@@ -113,31 +115,32 @@ def analyze(directory, generations, robustness_seed, bins, bin_size, raw_units, 
     finally:
         store.close()
     if as_json:
-        click.echo(json_text(result))
+        click.echo(json_text(result.to_json()))
         return
     _print(result)
 
 
-def _print(result) -> None:
-    table = Table(title=f"intergenerational tournament: {result['duels']} duels "
-                        f"({result['invalid_duels']} invalid)")
-    complexity = result.get("complexity") or {}  # entropy of the action (atomic) counts
+def _print(result: Analysis) -> None:
+    """``game analyze``'s table: one row per side and generation."""
+    table = Table(title=f"intergenerational tournament: {result.duels} duels "
+                        f"({result.invalid_duels} invalid)")
+    complexity = result.complexity  # entropy of the action (atomic) counts
     for col in ("side", "gen", "elo", "coverage", "qd_score", "cum cov", "cum qd",
                 "novelty", "size", *(("complexity",) if complexity else ())):
         table.add_column(col, justify="right")
-    for side in ("red", "blue"):
-        for g in map(str, result["generations"][side]):
-            measured = [f"{result.get(k, {}).get(side, {}).get(g, float('nan')):.4f}"
-                        for k in ("coverage", "qd_score", "coverage_cumulative",
-                                  "qd_score_cumulative")]
-            table.add_row(side, g, f"{result['elo'][side][g]:.1f}", *measured,
-                          f"{result['novelty'][side][g]:.2f}", f"{result['size'][side][g]:.2f}",
-                          *((f"{complexity.get(side, {}).get(g, float('nan')):.2f}",)
-                            if complexity else ()))
+    nan = float("nan")
+    for side, gens in result.generations.items():
+        for g in gens:
+            measured = [f"{series.of(side).get(g, nan):.4f}"
+                        for series in (result.coverage, result.qd_score,
+                                       result.coverage_cumulative, result.qd_score_cumulative)]
+            table.add_row(side, str(g), f"{result.elo.of(side)[g]:.1f}", *measured,
+                          f"{result.novelty.of(side)[g]:.2f}", f"{result.size.of(side)[g]:.2f}",
+                          *((f"{complexity.of(side).get(g, nan):.2f}",) if complexity else ()))
     console = Console()
     console.print(table)
-    if result.get("seed_robustness"):
-        console.print(f"seed robustness: {result['seed_robustness']}")
+    if result.seed_robustness is not None:
+        console.print(f"seed robustness: {result.seed_robustness.to_json()}")
 
 
 @click.command()
@@ -188,20 +191,30 @@ def compare(directories, top, bins, bin_size, raw_units, executor, workers, as_j
         for s in stores:
             s.close()
     if as_json:
-        click.echo(json_text(result))
+        click.echo(json_text(result.to_json()))
         return
     table = Table(title=f"round-robin of the best {top} per side and run", box=box.SIMPLE_HEAD)
-    cols = {"run": "run", "variant": "variant", "elo_mean": "Elo", "coverage_red": "cov R",
-            "coverage_blue": "cov B", "qd_score_red": "QD R", "qd_score_blue": "QD B",
-            "coverage_cumulative_red": "cum. cov R", "coverage_cumulative_blue": "cum. cov B"}
-    for title in cols.values():
+    for title, _ in COMPARE_COLUMNS:
         table.add_column(title)
-    for row in result["table"]:
-        cells = {**row, "run": Path(row["run"]).name}
-        table.add_row(*[f"{cells[c]:.4g}" if isinstance(cells[c], float) else str(cells[c])
-                        for c in cols])
+    for row in result.table:
+        cells = [cell(row) for _, cell in COMPARE_COLUMNS]
+        table.add_row(*[f"{c:.4g}" if isinstance(c, float) else str(c) for c in cells])
     console = Console()
     console.print(table)
-    for t in result["mann_whitney"]:
-        console.print(f"Mann-Whitney U {t['a']} vs {t['b']}: U={t['u']:.1f}, "
-                      f"p={t['p']:.3g}, Bonferroni p={t['p_bonferroni']:.3g}")
+    for t in result.mann_whitney:
+        console.print(f"Mann-Whitney U {t.a} vs {t.b}: U={t.u:.1f}, "
+                      f"p={t.p:.3g}, Bonferroni p={t.p_bonferroni:.3g}")
+
+
+#: ``game compare``'s table: (title, the cell of a row)
+COMPARE_COLUMNS: tuple[tuple[str, Callable[[ComparisonRow], object]], ...] = (
+    ("run", lambda r: Path(r.run).name),
+    ("variant", lambda r: r.variant),
+    ("Elo", lambda r: r.elo_mean),
+    ("cov R", lambda r: r.coverage.red),
+    ("cov B", lambda r: r.coverage.blue),
+    ("QD R", lambda r: r.qd_score.red),
+    ("QD B", lambda r: r.qd_score.blue),
+    ("cum. cov R", lambda r: r.coverage_cumulative.red),
+    ("cum. cov B", lambda r: r.coverage_cumulative.blue),
+)

@@ -27,9 +27,12 @@ from ..evaluation import Context, Reporter, make_executor
 from ..model import RED, digest
 from ..plugins import registry
 from ..store import RunStore
-from . import analyze, by_side, check_grid, duel_points, side_measures
 from .elo import elo_ratings
-from .tournament import AnalysisError, load, run_config, scores, sides
+from .measures import SideMeasures, check_grid, side_measures
+from .pipeline import analyze, stored
+from .points import duel_points
+from .results import Comparison, ComparisonRow, Grid, MannWhitney, PcaVariance, Sides, Variant
+from .tournament import AnalysisError, Tournament, load, run_config, scores, sides
 
 IGNORED = ("seed", "eval_seed", "checkpoint_every", "store_all")
 
@@ -42,9 +45,17 @@ def variant_of(config: dict[str, Any]) -> tuple[str, dict[str, Any]]:
 
 def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor: str = "serial",
             workers: int | None = None, bins: int = 100, bin_size: float = 0.1,
-            raw_units: bool = False, reporter: Reporter | None = None
-            ) -> dict[str, Any]:
-    """Compare runs; returns JSON-compatible results (see the module docstring)."""
+            raw_units: bool = False, reporter: Reporter | None = None) -> Comparison:
+    """Compare runs (see the module docstring for the steps).
+
+    Args:
+        stores: the runs, at least two, of one domain and its settings.
+        names: a distinct name for each.
+        top: best solutions of each side of each run in the round-robin.
+        executor, workers: how the duels (and a missing analysis) are played.
+        bins, bin_size, raw_units: the coverage grid, as :func:`~.pipeline.analyze`'s.
+        reporter: progress of the round-robin.
+    """
 
     if len(stores) < 2:
         raise AnalysisError("compare needs at least two runs")
@@ -60,21 +71,55 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
         if c.plugin != first.plugin or dict(c.domain) != dict(first.domain):
             raise AnalysisError(f"run {name} is of another domain or domain settings than "
                                 f"{names[0]}; only runs of one domain can be compared")
-    picks: dict[str, list[tuple[int, int]]] = {"red": [], "blue": []}  # (run, solution id)
+    tournaments, picks = _picks(stores, top, executor, workers)
+    comps = build(first)
+    domain = registry().get("domains", first.plugin)
+    per_run = _round_robin(stores, picks, first, comps, domain, executor, workers, reporter)
+    variants = _variants(stores, names)
+    tests = _tests(variants, names, per_run)
+    # one joint PCA over every run (per side for a per-side descriptor), or raw 2-D points
+    plane = duel_points(list(zip(stores, tournaments, strict=True)), comps.descriptor,
+                        raw_units)
+    grid = Grid.of(plane.pca, bins, bin_size, raw_units)
+    label = {run: v.label for v in variants for run in v.runs}
+    table = []
+    for k, t in enumerate(tournaments):
+        m = side_measures(t, scores(t, domain), plane.sides(k), grid)
+        table.append(_row(names[k], label[names[k]], per_run[k], m))
+    return Comparison(
+        runs=tuple(names),
+        top=top,
+        elo={names[k]: tuple(v) for k, v in per_run.items()},
+        variants=tuple(variants),
+        mann_whitney=tuple(tests),
+        table=tuple(table),
+        pca=None if plane.explained is None else PcaVariance(plane.explained.red),
+        grid=grid,
+    )
+
+
+def _picks(stores: list[RunStore], top: int, executor: str, workers: int | None
+           ) -> tuple[list[Tournament], dict[str, list[tuple[int, int]]]]:
+    """Step 1 and the picks of step 2: each run's tournament, and the ``top`` best tasks of
+    each side of each run by their own run's Elo, as (run, solution id) by side."""
+    picks: dict[str, list[tuple[int, int]]] = {"red": [], "blue": []}
     tournaments = []
     for k, store in enumerate(stores):
-        result = store.meta_or("analysis", None) or analyze(store, executor=executor,
-                                                            workers=workers)
-        red, blue = sides(store, sorted({*map(int, result["elo"]["red"]),
-                                         *map(int, result["elo"]["blue"])}))
+        result = stored(store) or analyze(store, executor=executor, workers=workers)
+        red, blue = sides(store, sorted({*result.generations.red, *result.generations.blue}))
         tournaments.append(load(store, "main", red, blue))
-        ratings = {int(i): v for i, v in result["ratings"].items()}
         for side, gens in (("red", red), ("blue", blue)):
             ids = sorted({i for ids in gens.values() for i in ids},
-                         key=lambda i: (-ratings.get(i, -np.inf), i))
+                         key=lambda i: (-result.ratings.get(i, -np.inf), i))
             picks[side].extend((k, i) for i in ids[:top])
+    return tournaments, picks
 
-    comps = build(first)
+
+def _round_robin(stores: list[RunStore], picks: dict[str, list[tuple[int, int]]], first: Any,
+                 comps: Any, domain: Any, executor: str, workers: int | None,
+                 reporter: Reporter | None) -> dict[int, list[float]]:
+    """Steps 2 and 3: every picked Red against every picked Blue with the first run's
+    settings, and each run's picks' Elo over that round-robin (Red's, then Blue's)."""
     space = comps.search_space
     genomes = {}
     for k, store in enumerate(stores):
@@ -96,7 +141,6 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
             reporter.update_tournament(start + len(chunk))
     finally:
         engine.close()
-    domain = registry().get("domains", first.plugin)
     n_r, n_b = len(picks["red"]), len(picks["blue"])
     s = np.full((n_r, n_b), np.nan)
     valid = np.zeros((n_r, n_b), dtype=bool)
@@ -106,61 +150,56 @@ def compare(stores: list[RunStore], names: list[str], *, top: int = 10, executor
             s[i, j] = domain.red_score(o.fitness_red, o.fitness_blue)
             valid[i, j] = True
     r_elo, b_elo = elo_ratings(np.nan_to_num(s), mask=valid)
-    per_run = {k: [] for k in range(len(stores))}
+    per_run: dict[int, list[float]] = {k: [] for k in range(len(stores))}
     for (k, _), v in zip(picks["red"], r_elo, strict=True):
         per_run[k].append(float(v))
     for (k, _), v in zip(picks["blue"], b_elo, strict=True):
         per_run[k].append(float(v))
+    return per_run
 
-    variants: dict[str, dict[str, Any]] = {}
-    for k, store in enumerate(stores):
+
+def _variants(stores: list[RunStore], names: list[str]) -> list[Variant]:
+    """Step 4's variants: runs with one configuration apart from the seeds, labelled by the
+    settings that differ between variants, in the order of their first run."""
+    configs: dict[str, dict[str, Any]] = {}
+    runs: dict[str, list[str]] = {}
+    for store, name in zip(stores, names, strict=True):
         key, cfg = variant_of(store.meta("config"))
-        variants.setdefault(key, {"config": cfg, "runs": []})["runs"].append(k)
-    keys = list(variants)
+        configs.setdefault(key, cfg)
+        runs.setdefault(key, []).append(name)
+    keys = list(configs)
     differing = sorted({field for a, b in itertools.combinations(keys, 2)
-                        for field in variants[a]["config"]
-                        if variants[a]["config"].get(field) != variants[b]["config"].get(field)})
-    for key in keys:
-        variants[key]["label"] = ", ".join(f"{f}={variants[key]['config'].get(f)}"
-                                           for f in differing) or key
-    tests = []
-    n_tests = max(1, len(keys) * (len(keys) - 1) // 2)
-    for a, b in itertools.combinations(keys, 2):
-        xa = [v for k in variants[a]["runs"] for v in per_run[k]]
-        xb = [v for k in variants[b]["runs"] for v in per_run[k]]
-        res = mannwhitneyu(xa, xb, alternative="two-sided")
-        tests.append({"a": variants[a]["label"], "b": variants[b]["label"],
-                      "u": float(res.statistic), "p": float(res.pvalue),
-                      "p_bonferroni": float(min(1.0, res.pvalue * n_tests))})
+                        for field in configs[a] if configs[a].get(field) != configs[b].get(field)})
+    return [Variant(", ".join(f"{f}={configs[key].get(f)}" for f in differing) or key,
+                    tuple(runs[key])) for key in keys]
 
-    # one joint PCA over every run (per side for a per-side descriptor), or raw 2-D points
-    points, explained = duel_points(list(zip(stores, tournaments, strict=True)),
-                                    comps.descriptor, raw_units)
-    table = []
-    for k, t in enumerate(tournaments):
-        sc = scores(t, domain)
-        m = side_measures(t, sc, by_side(points[k]), explained is None, bins, bin_size,
-                          raw_units)
-        row = {"run": names[k], "variant": variants[variant_of(stores[k].meta("config"))[0]][
-            "label"], "elo_mean": float(np.mean(per_run[k])),
-            "elo_median": float(np.median(per_run[k]))}
-        for side in ("red", "blue"):
-            row[f"coverage_{side}"] = float(np.mean(list(m["coverage"][side].values())))
-            row[f"qd_score_{side}"] = float(np.mean(list(m["qd_score"][side].values())))
-            # cumulative: over all the run's generations of the side (its last value)
-            for key in ("coverage_cumulative", "qd_score_cumulative"):
-                last = m[key][side]
-                row[f"{key}_{side}"] = last[max(last, key=int)] if last else 0.0
-        table.append(row)
-    return {
-        "runs": names,
-        "top": top,
-        "elo": {names[k]: v for k, v in per_run.items()},
-        "variants": [{"label": variants[k]["label"], "runs": [names[i] for i in variants[k][
-            "runs"]]} for k in keys],
-        "mann_whitney": tests,
-        "table": table,
-        "pca": None if explained is None else {"explained_variance_ratio": explained["red"]},
-        "grid": ({"bins": bins} if explained is not None else
-                 {"bin_size": bin_size, "plane": "raw" if raw_units else "min-max"}),
-    }
+
+def _tests(variants: list[Variant], names: list[str], per_run: dict[int, list[float]]
+           ) -> list[MannWhitney]:
+    """Step 4's tests: Mann-Whitney U (two-sided) between every pair of variants on their
+    picks' Elo values, Bonferroni-corrected (p times the number of pairs, at most 1)."""
+    index = {name: k for k, name in enumerate(names)}
+    tests = []
+    n_tests = max(1, len(variants) * (len(variants) - 1) // 2)
+    for a, b in itertools.combinations(variants, 2):
+        xa = [x for run in a.runs for x in per_run[index[run]]]
+        xb = [x for run in b.runs for x in per_run[index[run]]]
+        res = mannwhitneyu(xa, xb, alternative="two-sided")
+        tests.append(MannWhitney(a.label, b.label, float(res.statistic), float(res.pvalue),
+                                 float(min(1.0, res.pvalue * n_tests))))
+    return tests
+
+
+def _row(name: str, variant: str, elo: list[float], m: SideMeasures) -> ComparisonRow:
+    """Step 5: one run's row; coverage and QD-score averaged over its generations, and
+    cumulative over all of them (the last generation's cumulative value)."""
+
+    def mean(series: Sides[dict[int, float]]) -> Sides[float]:
+        return series.map(lambda s: float(np.mean(list(s.values()))))
+
+    def last(series: Sides[dict[int, float]]) -> Sides[float]:
+        return series.map(lambda s: s[max(s)] if s else 0.0)
+
+    return ComparisonRow(name, variant, float(np.mean(elo)), float(np.median(elo)),
+                         mean(m.coverage), mean(m.qd_score), last(m.coverage_cumulative),
+                         last(m.qd_score_cumulative))

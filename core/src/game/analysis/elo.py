@@ -15,11 +15,18 @@ A player that wins (or loses) every game has no finite maximum-likelihood rating
 adds that many virtual draws against a 1500-rated player to every player, which keeps ratings
 bounded and barely moves players with many games; ``prior = 0`` is the pure fit. Ratings are
 shifted so that their mean over all players is 1500.
+
+:func:`rate` rates a tournament's tasks (:class:`Ratings`); :func:`elo_ratings` is the fit on
+a bare score matrix.
 """
 
 from __future__ import annotations
 
+import attrs
 import numpy as np
+
+from .results import Series, Sides
+from .tournament import Tournament
 
 SCALE = 400.0
 BASE = 1500.0
@@ -79,3 +86,36 @@ def elo_ratings(scores: np.ndarray, mask: np.ndarray | None = None, prior: float
             break
     shift = BASE - np.concatenate([r, b]).mean() if (r.size + b.size) else 0.0
     return r + shift, b + shift
+
+
+@attrs.frozen
+class Ratings:
+    """The Elo of a tournament's tasks.
+
+    Attributes:
+        red: ``(R,)`` float64, the Red tasks' ratings (rows of the tournament).
+        blue: ``(B,)`` float64, the Blue tasks' ratings (columns).
+    """
+
+    red: np.ndarray
+    blue: np.ndarray
+
+    def all(self) -> np.ndarray:
+        """``(R + B,)``: Red's ratings, then Blue's."""
+        return np.concatenate([self.red, self.blue])
+
+    def by_id(self, t: Tournament) -> dict[int, float]:
+        """Every task's rating by solution id, Red's first (``t``: the tournament rated)."""
+        return {**{int(i): float(v) for i, v in zip(t.red_ids, self.red, strict=True)},
+                **{int(i): float(v) for i, v in zip(t.blue_ids, self.blue, strict=True)}}
+
+    def per_generation(self, t: Tournament) -> Sides[Series]:
+        """Each side's mean rating per generation of ``t``."""
+        return Sides(t.per_generation("red", self.red), t.per_generation("blue", self.blue))
+
+
+def rate(t: Tournament, scores: np.ndarray) -> Ratings:
+    """The Elo of ``t``'s tasks from Red's ``(R, B)`` scores (NaN where invalid), counting
+    only the valid duels."""
+    red, blue = elo_ratings(np.nan_to_num(scores), mask=t.valid)
+    return Ratings(red, blue)

@@ -21,7 +21,7 @@ def ancestry(store: RunStore, solution_id: int) -> list[SolutionRow]:
     seen = {first.id}
     frontier = list(first.parents)
     while frontier:
-        nxt = []
+        nxt: list[int] = []
         for sid in frontier:
             if sid in seen:
                 continue

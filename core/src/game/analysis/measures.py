@@ -14,15 +14,29 @@ the sum of the elites' scores divided by the number of cells (the mean over all 
 ones counting 0). Both are also given cumulatively, as the reference plots them: over the duels
 of the side's generations up to and including each one, on the same grid. Scores, not raw
 fitness, are used so that the QD-score is non-negative and comparable across domains.
+
+Solution size is the domain's size of each task, averaged per generation. Behavioural
+complexity needs action counts: a domain reports them as the features ``atomic_counts_red``
+and ``atomic_counts_blue`` (how often each atomic action ran, over the duel: the paper's
+entropy over atomics; read first when present) or ``actions_red`` and ``actions_blue``
+(counts per action type). The entropy (log2) is over one side's counts.
+
+:func:`side_measures` gives a tournament's coverage, QD-score and novelty
+(:class:`SideMeasures`); :func:`sizes` and :func:`complexity` its size and complexity.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 
+import attrs
 import numpy as np
 from scipy.stats import rankdata
 from sklearn.decomposition import PCA
+
+from ..store import RunStore
+from .results import Grid, Series, Sides
+from .tournament import AnalysisError, Tournament
 
 PCA_SAMPLE = 20000
 
@@ -54,6 +68,8 @@ class Projection:
 
     def scale(self, points: np.ndarray) -> np.ndarray:
         """Points min-max scaled to [0, 1] with the scaling of :meth:`fit_scale`."""
+        if self.lo is None or self.hi is None:
+            raise ValueError("scale() before fit_scale()")
         span = np.where(self.hi > self.lo, self.hi - self.lo, 1.0)
         return (points - self.lo) / span
 
@@ -144,3 +160,109 @@ def entropy(counts: Iterable[float]) -> float:
         return 0.0
     p = c[c > 0] / total
     return float(-(p * np.log2(p)).sum())
+
+
+def check_grid(bins: int, bin_size: float) -> None:
+    """Refuse a coverage grid that has no cells (``bins`` below 1) or cells that are not in
+    (0, 1] (``bin_size``; NaN included)."""
+    if isinstance(bins, bool) or not isinstance(bins, (int, np.integer)) or bins < 1:
+        raise AnalysisError(f"bins must be a whole number of at least 1, got {bins!r}")
+    if not 0 < bin_size <= 1:
+        raise AnalysisError(f"bin_size must be in (0, 1], got {bin_size!r}")
+
+
+@attrs.frozen
+class SideMeasures:
+    """Coverage, QD-score and novelty of one tournament, per side and generation.
+
+    Attributes:
+        coverage: each side's coverage per generation.
+        qd_score: each side's QD-score per generation.
+        coverage_cumulative: each side's coverage over the duels of its generations up to
+            each, on the same grid.
+        qd_score_cumulative: each side's QD-score likewise.
+        novelty: each side's share of new ranking vectors per generation.
+    """
+
+    coverage: Sides[Series]
+    qd_score: Sides[Series]
+    coverage_cumulative: Sides[Series]
+    qd_score_cumulative: Sides[Series]
+    novelty: Sides[Series]
+
+
+def side_measures(t: Tournament, s: np.ndarray, points: Sides[np.ndarray] | None,
+                  grid: Grid) -> SideMeasures:
+    """Coverage, QD-score and novelty per generation for both sides of one tournament, and
+    coverage and QD-score cumulative over the side's generations.
+
+    Args:
+        t: the tournament.
+        s: ``(R, B)`` Red's score in each duel (NaN where invalid); Blue's is ``1 - s``.
+        points: each side's ``(R, B, 2)`` points of the duels, in [0, 1] unless the grid
+            bins a 2-D plane's raw values; None: novelty only (coverage series empty).
+        grid: the PCA grid (``bins``) or a 2-D plane's cells (``bin_size``, ``plane``).
+    """
+    out: dict[str, dict[str, Series]] = {
+        "coverage": {}, "qd_score": {}, "coverage_cumulative": {}, "qd_score_cumulative": {},
+        "novelty": {}}
+    size = 1.0 if grid.bin_size is None else grid.bin_size  # a 2-D plane's cells
+    for side, gens, mine in (("red", t.red_gens, s), ("blue", t.blue_gens, 1.0 - s.T)):
+        out["novelty"][side] = novelty(mine, gens)
+        for key in ("coverage", "qd_score", "coverage_cumulative", "qd_score_cumulative"):
+            out[key][side] = {}
+        if points is None:
+            continue
+        pts = points.red if side == "red" else points.blue.transpose(1, 0, 2)
+        seen_cells, seen_values = [], []
+        for g, rows in sorted(gens.items()):
+            xy = pts[rows].reshape(-1, 2)
+            val = mine[rows].reshape(-1)
+            ok = np.isfinite(xy).all(axis=1) & np.isfinite(val)
+            if grid.bins is not None:
+                cells = grid_cells(xy[ok], grid.bins)
+                n_cells = grid.bins * grid.bins
+            elif grid.raw_units:
+                cells = bin_cells(xy[ok], size)
+                n_cells = int(np.ceil(1 / size)) ** 2
+            else:
+                cells, n_cells = unit_bin_cells(xy[ok], size)
+            out["coverage"][side][g], out["qd_score"][side][g] = coverage_qd(
+                cells, val[ok], n_cells)
+            seen_cells.append(cells)
+            seen_values.append(val[ok])
+            cum = coverage_qd(np.concatenate(seen_cells), np.concatenate(seen_values), n_cells)
+            out["coverage_cumulative"][side][g], out["qd_score_cumulative"][side][g] = cum
+    return SideMeasures(**{k: Sides(v["red"], v["blue"]) for k, v in out.items()})
+
+
+def sizes(store: RunStore, t: Tournament) -> Sides[Series]:
+    """Each side's mean solution size per generation of ``t`` (the ``size`` the domain gave
+    each solution when it was stored)."""
+    ids = [*map(int, t.red_ids), *map(int, t.blue_ids)]
+    marks = ",".join("?" * len(ids))
+    size = dict(store.conn.execute(f"SELECT id, size FROM solutions WHERE id IN ({marks})", ids))
+    if len(size) < len(set(ids)):
+        missing = min(set(ids) - set(size))
+        raise store._damaged(f"solution {missing}, a task of the tournament, is not in the "
+                             "solutions table")
+    return Sides(t.per_generation("red", np.array([size[int(i)] for i in t.red_ids])),
+                 t.per_generation("blue", np.array([size[int(i)] for i in t.blue_ids])))
+
+
+def complexity(t: Tournament) -> Sides[Series] | None:
+    """Mean entropy of each side's action counts per generation (None without action counts):
+    the ``atomic_counts_*`` features when the domain has them, else ``actions_*``."""
+    first = next((f for f in t.features.flat if f), None)
+    prefix = next((p for p in ("atomic_counts", "actions") if first and f"{p}_red" in first),
+                  None)
+    if prefix is None:
+        return None
+    out = {}
+    for side, gens in (("red", t.red_gens), ("blue", t.blue_gens)):
+        ent = np.full(t.valid.shape, np.nan)
+        for i, j in zip(*np.nonzero(t.valid), strict=True):
+            ent[i, j] = entropy(t.features[i, j].get(f"{prefix}_{side}", ()))
+        ent = ent if side == "red" else ent.T
+        out[side] = {g: float(np.nanmean(ent[rows])) for g, rows in sorted(gens.items())}
+    return Sides(out["red"], out["blue"])

@@ -58,6 +58,18 @@ class Tournament:
     features: np.ndarray
     tag: str = "main"
 
+    def per_generation(self, side: str, values: np.ndarray) -> dict[int, float]:
+        """The mean of ``values`` over each generation's tasks of ``side``, by generation
+        (NaN for a generation without tasks).
+
+        Args:
+            side: ``"red"`` (``values`` ``(R,)``, one per row) or ``"blue"`` (``(B,)``).
+            values: one value per task of the side.
+        """
+        gens = self.red_gens if side == RED else self.blue_gens
+        return {g: float(np.mean(values[idx])) if len(idx) else float("nan")
+                for g, idx in sorted(gens.items())}
+
 
 def run_config(store: RunStore) -> RunConfig:
     """The stored run's configuration, resolved against the installed plugins."""

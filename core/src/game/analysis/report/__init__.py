@@ -1,0 +1,116 @@
+"""``game report``: one self-contained HTML page of a run, with matplotlib plots and duel videos.
+
+The page (default ``DIR/report/index.html``) and everything it shows sit in one folder and
+are linked by file name only, so the folder can be copied, zipped or served anywhere; it
+loads nothing from the network and runs no script. Every value read from the run store is
+escaped, and the folder's ``report-manifest.json`` lists the files the report wrote: the next
+report into the folder removes those, and nothing a user put there (:mod:`.page` keeps these
+rules).
+
+The page is :data:`SECTIONS`, in order: each is a function of the :class:`ReportContext`
+(the runs, their analyses, the options) that returns a :class:`Section` (anchor, title,
+HTML), or None when it has nothing to show (the comparison without ``--compare``). Each
+section's module says what it shows: :mod:`.run`, :mod:`.elo`, :mod:`.coverage`,
+:mod:`.novelty`, :mod:`.pca`, :mod:`.archive`, :mod:`.lineage`, :mod:`.duels`,
+:mod:`.compare`. Adding a section is one module and one line in :data:`SECTIONS`.
+
+The numbers come from :func:`game.analysis.analyze`; a run that has not been analysed yet is
+analysed first (serially, unless told otherwise).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from ...errors import ReportError
+from ...store import RunStore
+from ..replay import EXTRA_HINT
+from .archive import archive_section
+from .compare import compare_section
+from .context import ReportContext
+from .coverage import coverage_section
+from .duels import duels_section
+from .elo import elo_section
+from .lineage import lineage_section
+from .novelty import novelty_section
+from .page import (
+    MANIFEST,
+    Section,
+    Written,
+    listed_files,
+    page,
+    page_path,
+    remove_listed,
+    write_manifest,
+    write_text,
+)
+from .pca import pca_section
+from .run import run_section
+
+__all__ = ["MANIFEST", "SECTIONS", "ReportContext", "ReportError", "Section", "build_report",
+           "listed_files", "page_path", "remove_listed"]
+
+#: the page's sections, in the order it shows them
+SECTIONS: list[Callable[[ReportContext], Section | None]] = [
+    run_section,
+    elo_section,
+    coverage_section,
+    novelty_section,
+    pca_section,
+    archive_section,
+    lineage_section,
+    duels_section,
+    compare_section,
+]
+
+
+def build_report(store: RunStore, out: str | Path | None = None,
+                 compare: Sequence[RunStore] = (), *, videos: int = 3,
+                 executor: str = "serial", workers: int | None = None,
+                 reporter: Any = None, progress: Callable[[str], None] | None = None) -> Path:
+    """Write the HTML report of a run and return the page's path.
+
+    Args:
+        store: the run.
+        out: the page (``FILE.html``) or its folder; default ``DIR/report/index.html``.
+        compare: stores of other runs to plot beside this one.
+        videos: how many duels of the last tournament to replay as GIFs (0: none).
+        executor, workers: how duels are played when a run must be analysed first, and
+            for the round-robin between runs (``compare``).
+        reporter: a :class:`game.evaluation.Reporter` for the progress of those duels.
+        progress: called with a line of text before each slow step.
+
+    Returns:
+        The path of the page; its images (PNG) and videos (GIF) are beside it, and its
+        manifest :data:`MANIFEST`, which lists every file the report wrote. The files an
+        earlier report's manifest lists are removed first (plain files inside the folder,
+        ending in .html, .htm, .png or .gif); nothing else in the folder is touched.
+
+    Raises:
+        ReportError: missing report extra, unusable output path.
+        AnalysisError, ConfigError: a run that cannot be analysed here.
+    """
+    try:
+        from matplotlib.figure import Figure  # noqa: F401
+    except ImportError:
+        raise ReportError(f"game report needs matplotlib; {EXTRA_HINT}") from None
+    path = page_path(store, out)
+    folder = path.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ReportError(f"cannot create {folder}: {exc.strerror}") from None
+    remove_listed(folder)  # what an earlier report wrote here (e.g. more videos), nothing else
+    written = Written(folder)
+    try:
+        ctx = ReportContext.build(store, path, compare, videos=videos, executor=executor,
+                                  workers=workers, reporter=reporter, say=progress,
+                                  written=written)
+        sections = [s for s in (section(ctx) for section in SECTIONS) if s is not None]
+        written.add(path.name)
+        write_text(path, page(store, sections))
+    finally:
+        write_manifest(folder, written.names)
+    return path

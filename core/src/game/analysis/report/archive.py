@@ -1,0 +1,71 @@
+"""Section **Archive** (2-D descriptors): the last generation of each side's elites, binned on
+the descriptor, coloured by the best fitness of each bin."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...model import BLUE, RED
+from .context import ReportContext
+from .page import Section, esc, img, note
+from .plots import cmap, figure, save
+
+ARCHIVE_BINS = 20
+
+
+def archive_section(ctx: ReportContext) -> Section:
+    """The heat map of the final elites, or why there is none."""
+    return Section("archive", "Archive", _content(ctx))
+
+
+def _content(ctx: ReportContext) -> str:
+    store = ctx.store
+    first = store.conn.execute("SELECT behaviour FROM elites LIMIT 1").fetchone()
+    if first is None:
+        return note("No elites stored yet.")
+    dim = len(store._unblob(first[0]))
+    if dim != 2:
+        return note(f"The run's descriptor is {dim}-dimensional; the archive is drawn as a "
+                    "heat map only for 2-D descriptors (its behaviour space is shown in "
+                    "<a href=\"#pca\">Behaviour space</a>).")
+    rows = store.generation_rows()
+    last = {}
+    for row in rows:
+        if row.generation > 0 and store.elites(row.generation):
+            last[row.side] = row.generation
+    vecs = [store._unblob(b) for (b,) in store.conn.execute("SELECT behaviour FROM elites")]
+    if len({len(v) for v in vecs}) > 1:
+        raise store._damaged("elite behaviours have different lengths")
+    every = np.stack(vecs).astype(np.float64)
+    lo, hi = np.nanmin(every, axis=0), np.nanmax(every, axis=0)
+    hi = np.where(hi > lo, hi, lo + 1.0)
+    sides = [s for s in (RED, BLUE) if s in last]
+    fig = figure(4.8 * len(sides), 4.2)
+    axes = np.atleast_1d(fig.subplots(1, len(sides)))
+    texts = []
+    for ax, side in zip(axes, sides, strict=True):
+        g = last[side]
+        elites = store.elites(g)
+        b = np.stack([e.behaviour for e in elites]).astype(np.float64)
+        fit = np.array([e.fitness for e in elites])
+        cell = np.clip(((b - lo) / (hi - lo) * ARCHIVE_BINS).astype(int), 0, ARCHIVE_BINS - 1)
+        grid = np.full((ARCHIVE_BINS, ARCHIVE_BINS), np.nan)
+        for (i, j), f in zip(cell, fit, strict=True):
+            if not f <= grid[j, i]:  # NaN (empty) or better
+                grid[j, i] = f
+        im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto",
+                       extent=(lo[0], hi[0], lo[1], hi[1]),
+                       cmap=cmap(side))
+        fig.colorbar(im, ax=ax, label="best fitness in bin")
+        filled = int(np.isfinite(grid).sum())
+        ax.set(xlabel="descriptor 1", ylabel="descriptor 2",
+               title=f"generation {g} ({side}): {len(elites)} elites")
+        texts.append(f"generation {esc(g)} ({side}): {len(elites)} elites of "
+                     f"{len({e.task for e in elites})} tasks fill {filled} of "
+                     f"{ARCHIVE_BINS * ARCHIVE_BINS} bins")
+    name = save(fig, ctx.written, "archive.png")
+    return (img(name, "archive heat map")
+            + note("The final elites of the last generation of each side (all tasks' "
+                   f"archives together), binned on a {ARCHIVE_BINS}&times;{ARCHIVE_BINS} grid "
+                   "over the range of every elite of the run; colour is the best fitness in "
+                   "each bin, white bins are empty. G" + "; ".join(texts)[1:] + "."))

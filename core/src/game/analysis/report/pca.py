@@ -1,0 +1,66 @@
+"""Section **Behaviour space**: the tournament's 2-D points (as the analysis stored them)
+coloured by each side's fitness."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...model import BLUE, RED
+from ..points import tournament_points
+from ..results import Analysis
+from ..tournament import AnalysisError
+from .context import ReportContext
+from .page import Section, esc, img, note
+from .plots import cmap, figure, save
+
+
+def pca_section(ctx: ReportContext) -> Section:
+    """Both sides' scatter of the duels on the analysis' plane."""
+    if ctx.analysis is None:
+        return Section("pca", "Behaviour space", ctx.missing())
+    return Section("pca", "Behaviour space", _content(ctx, ctx.analysis))
+
+
+def _content(ctx: ReportContext, analysis: Analysis) -> str:
+    try:
+        # one point per duel, or each side's own (a per-side descriptor)
+        side_points = {side: tournament_points(ctx.store, side) for side in (RED, BLUE)}
+    except AnalysisError as exc:
+        return note(f"No points: {esc(exc)}.")
+    xy = side_points[RED].xy
+    if not len(xy):
+        return note("No valid duel with a behaviour in the tournament.")
+    pca = analysis.pca
+    if pca is not None:
+        ratio = [*pca.ratio, np.nan, np.nan]
+        labels = [f"PC{i + 1} ({100 * ratio[i]:.0f}% of variance)" for i in range(2)]
+        what = ("the 2-D PCA of the behaviours of every duel of the intergenerational "
+                f"tournament (the two components explain {100 * ratio[0]:.0f}% and "
+                f"{100 * ratio[1]:.0f}% of the variance), min&ndash;max scaled to [0, 1]")
+    else:
+        labels = ["descriptor 1", "descriptor 2"]
+        what = (("the raw 2-D descriptor" if analysis.grid.raw_units else
+                 "the 2-D descriptor, min&ndash;max normalised to [0, 1],")
+                + " of every duel of the intergenerational tournament")
+    per_side = analysis.per_side
+    if per_side:
+        what += (", each side on its own half of the behaviour (a per-side descriptor"
+                 + ("; one PCA per side, the shares of variance are Red's)" if pca else ")"))
+    fig = figure(10.0, 4.4)
+    axes = fig.subplots(1, 2, sharex=not per_side, sharey=not per_side)
+    size = float(np.clip(4000 / len(xy), 1.0, 25.0))
+    for ax, side in zip(axes, (RED, BLUE), strict=True):
+        points = side_points[side]
+        xy = points.xy
+        fitness = points.fitness(side)
+        order = np.argsort(fitness, kind="stable")  # best on top
+        sc = ax.scatter(xy[order, 0], xy[order, 1], c=fitness[order], s=size, cmap=cmap(side),
+                        edgecolors="none", alpha=0.85)
+        fig.colorbar(sc, ax=ax, label=f"{side.capitalize()}'s fitness")
+        ax.set(xlabel=labels[0], ylabel=labels[1],
+               title=f"coloured by {side.capitalize()}'s fitness")
+        ax.set_aspect("equal" if pca else "auto")
+    name = save(fig, ctx.written, "pca.png")
+    return (img(name, "tournament behaviours, coloured by fitness")
+            + note(f"{len(xy):,} duels on {what}. Dense regions are behaviours many duels "
+                   "share; colour shows where each side does well."))

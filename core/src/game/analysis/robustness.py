@@ -1,0 +1,58 @@
+"""Seed robustness: the run's tournament replayed with another duel seed (tag ``seed-N``),
+and how much the fitness and the Elo ranking change (Spearman of every task's Elo)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy.stats import spearmanr
+
+from ..evaluation import Reporter
+from ..store import RunStore
+from .elo import Ratings, rate
+from .results import SeedRobustness, Sides
+from .tournament import AnalysisError, Tournament, play, scores
+
+
+def check_robustness_seed(seed: int, duel_seed: int) -> None:
+    """Refuse a robustness seed that would replay the run's own tournament: a negative one
+    (a negative duel seed means "the run's own") or the run's duel seed itself, which would
+    report perfect robustness by construction."""
+    if seed < 0:
+        raise AnalysisError(f"the robustness seed must not be negative, got {seed} (a negative "
+                            "duel seed is the run's own: it would compare the run with itself)")
+    if seed == duel_seed:
+        raise AnalysisError(f"robustness seed {seed} is the run's own duel seed: the replay "
+                            "would be the run's tournament itself; choose another seed")
+
+
+def seed_robustness(store: RunStore, t: Tournament, ratings: Ratings, domain: Any, seed: int,
+                    *, executor: str = "serial", workers: int | None = None,
+                    reporter: Reporter | None = None) -> SeedRobustness:
+    """Replay (or reuse) tournament ``t``'s generations with duel seed ``seed`` and compare.
+
+    Args:
+        store: the run.
+        t: the run's tournament (tag ``main``), rated ``ratings``.
+        ratings: ``t``'s Elo.
+        domain: the run's domain (its ``red_score``).
+        seed: the replay's duel seed (:func:`check_robustness_seed`).
+        executor, workers, reporter: how the replay's duels are played.
+    """
+    generations = sorted({*t.red_gens, *t.blue_gens})
+    t2 = play(store, generations, tag=f"seed-{seed}", seed=seed, executor=executor,
+              workers=workers, reporter=reporter)
+    both = t.valid & t2.valid
+    again = rate(t2, scores(t2, domain))
+    rho = spearmanr(ratings.all(), again.all()).statistic
+    change: dict[str, float | None] = {}
+    absolute: dict[str, float | None] = {}
+    for side, (a, b) in (("red", (t.fitness_red, t2.fitness_red)),
+                         ("blue", (t.fitness_blue, t2.fitness_blue))):
+        delta = (b - a)[both]
+        change[side] = float(delta.mean()) if delta.size else None
+        absolute[side] = float(np.abs(delta).mean()) if delta.size else None
+    return SeedRobustness(seed, float(rho), int(both.sum()),
+                          Sides(change["red"], change["blue"]),
+                          Sides(absolute["red"], absolute["blue"]))
