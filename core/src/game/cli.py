@@ -26,13 +26,24 @@ from .config import (
     KIND,
     RunConfig,
     build,
+    estimate_memory,
     load_file,
     parse_sets,
+    physical_memory,
     resolve,
     settings_rows,
     settings_table,
 )
-from .errors import EvaluatorError, ExecutorLost, GameError, PluginError, RunError, one_line
+from .discovery import config_toml, lookup, render
+from .errors import (
+    EvaluatorError,
+    ExecutorLost,
+    GameError,
+    PluginError,
+    RunError,
+    StoreError,
+    one_line,
+)
 from .evaluation import make_executor
 from .plugins import call_hook, plugin_manager, registry
 from .progress import RichReporter
@@ -136,8 +147,12 @@ def settings(markdown) -> None:
 @click.option("--resume", type=click.Path(file_okay=False),
               help="Continue the run in this directory from its last checkpoint.")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
+@click.option("--dry-run", "dry_run", is_flag=True,
+              help="Check everything as a run would (same errors), print the resolved "
+                   "configuration as the TOML file --config takes (the memory estimate in "
+                   "its comments) and exit; nothing is written.")
 def run(plugin, descriptor, search_space, variation, renderer, presets, config_file, sets, seed,
-        out, executor, workers, scheduler, scheduler_timeout, resume, quiet) -> None:
+        out, executor, workers, scheduler, scheduler_timeout, resume, quiet, dry_run) -> None:
     """Run GAME on a domain, or resume a run.
 
     The core settings (--set KEY=VALUE, or KEY = VALUE in a --config file) are listed with
@@ -155,7 +170,7 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
         registry().get("executors", executor)
         if resume:
             given = [plugin, descriptor, search_space, variation, renderer, config_file, seed, out]
-            if any(v is not None for v in given) or presets or sets:
+            if any(v is not None for v in given) or presets or sets or dry_run:
                 fail("--resume continues a run with its stored settings; give only --resume, "
                      "--executor, --workers, --scheduler, --scheduler-timeout and --quiet")
             store = RunStore.open(resume)
@@ -184,6 +199,11 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
             comps = build(config)  # before anything is written: a bad descriptor fails here
             engine = make_executor(comps, executor, workers, **options)
             out = out or os.path.join("runs", f"{config.plugin}-{time.strftime('%Y%m%d-%H%M%S')}")
+            if dry_run:  # checked as the run would be: print what it would store, write nothing
+                _dry_run(config, comps, out, executor, getattr(engine, "workers", workers))
+                engine.close()
+                _on_sigterm(previous)
+                return
             store = RunStore.create(out, {"config": config.to_dict(),
                                           "versions": _versions(config),
                                           "created": time.strftime("%Y-%m-%dT%H:%M:%S")})
@@ -243,6 +263,35 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
     click.echo(f"run complete: {directory}")
 
 
+def _dry_run(config: RunConfig, comps: Any, out: str, executor: str, workers: Any) -> None:
+    """Print what ``game run --dry-run`` shows: the configuration a run would store, as the
+    TOML file ``--config`` reads, after comments with the memory estimate."""
+    if (Path(out) / FILENAME).exists():  # the one refusal of RunStore.create not met yet
+        raise StoreError(f"{out} already holds a run; use --resume {out} or another --out")
+    parts = estimate_memory(config, comps)
+    each = ", ".join(f"{name} {_size(size)}" for name, size in
+                     sorted(parts.items(), key=lambda kv: -kv[1]))
+    available = physical_memory()
+    comments = [
+        "game run --dry-run: checked as a run would be; nothing was written",
+        f"run directory: {out} (not created)",
+        f"executor: {executor}" + (f", {workers} workers" if workers else ""),
+        f"memory: about {_size(sum(parts.values()))} at once ({each})"
+        + (f", of this machine's {_size(available)}" if available else ""),
+        "`game run --config FILE` with this file makes the same run",
+    ]
+    click.echo(config_toml(config.to_dict(), comments), nl=False)
+
+
+def _size(size: float) -> str:
+    """Bytes as a user reads them: ``512 B``, ``31.7 MiB``."""
+    for unit in ("B", "KiB", "MiB", "GiB"):
+        if size < 1024:
+            return f"{size:.0f} B" if unit == "B" else f"{size:.1f} {unit}"
+        size /= 1024
+    return f"{size:.1f} TiB"
+
+
 def _resume_command(directory: Any, executor: str, scheduler: str | None) -> str:
     """The command that continues the run in ``directory`` on the same executor."""
     return " ".join(["game run --resume", str(directory), "--executor", executor,
@@ -300,6 +349,25 @@ def plugins() -> None:
         for p in reg.plugins
     ]
     click.echo(json.dumps(data, indent=2))
+
+
+@cli.command()
+@click.argument("words", nargs=-1, metavar="[KIND] [NAME]")
+@click.option("--json", "as_json", is_flag=True, help="Print it as JSON.")
+def info(words, as_json) -> None:
+    """Describe a domain or component: its help, options, and the plugin that registered it.
+
+    `game info` lists every installed domain and component; `game info KIND` those of one
+    kind (domain, search-space, variation, evaluator, renderer, descriptor, archive,
+    executor, logger); `game info NAME` the domain NAME (its components, descriptors,
+    options with their defaults and accepted values, recommended settings and presets),
+    else every component called NAME; `game info KIND NAME` that component.
+    """
+    entries = lookup(registry(), tuple(words))
+    if as_json:
+        click.echo(json_text(entries[0] if len(entries) == 1 else entries))
+        return
+    click.echo("\n".join(render(entry) for entry in entries), nl=False)
 
 
 @cli.command()

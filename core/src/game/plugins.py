@@ -96,6 +96,64 @@ class _RegistrationError(PluginError):
     """A ``register`` call that breaks the rules; its message names the plugin already."""
 
 
+@attrs.frozen
+class FirstParty:
+    """A distribution of this repository: what it registers, so that an unknown name it
+    provides tells the user what to install."""
+
+    distribution: str
+    #: its folder in a clone of GAME (``pip install ./plugins/wrestling``)
+    folder: str
+    #: kind -> the names it registers
+    components: Mapping[str, tuple[str, ...]]
+
+
+#: The first-party plugins and the names each registers, the one table the hint of an unknown
+#: name reads (tests/core/test_discovery.py keeps it equal to what each registers).
+FIRST_PARTY: tuple[FirstParty, ...] = (
+    FirstParty("game-wrestling", "plugins/wrestling", {
+        **dict.fromkeys(("domains", "search_spaces", "variations", "evaluators", "renderers"),
+                        ("wrestling",)),
+        "descriptors": ("positions", "handcrafted")}),
+    FirstParty("game-parabellum", "plugins/parabellum", {
+        **dict.fromkeys(("domains", "search_spaces", "variations", "evaluators", "renderers"),
+                        ("parabellum",)),
+        "descriptors": ("parabellum-positions", "parabellum-handcrafted")}),
+    FirstParty("game-hearthbreaker", "plugins/hearthbreaker", {
+        **dict.fromkeys(("domains", "search_spaces", "variations", "evaluators"),
+                        ("hearthbreaker",)),
+        "descriptors": ("mana",)}),
+    FirstParty("game-clip", "plugins/clip_descriptor",
+               {"descriptors": ("clip", "efficientnet-lite0")}),
+)
+
+
+def install_hint(kind: str | None, name: str) -> str:
+    """What to add to the one line that refuses the unknown ``name`` of ``kind`` (any kind
+    when None): ``; it is provided by game-clip: pip install game-clip (...)`` when a
+    first-party distribution registers it, else ``""``.
+
+    The hint says so when that distribution is installed but was not loaded
+    (``GAME_LOAD_PLUGINS`` leaves it out, or it failed to load).
+    """
+    kinds = KINDS if kind is None else (kind,)
+    found = next((fp for fp in FIRST_PARTY for k in kinds if name in fp.components.get(k, ())),
+                 None)
+    if found is None:
+        return ""
+    dist = found.distribution
+    said = f"; it is provided by {dist}"
+    if dist not in _installed:
+        return (f"{said}: pip install {dist} (from a clone of GAME: pip install "
+                f"./{found.folder})")
+    allowed = os.environ.get("GAME_LOAD_PLUGINS")
+    if dist not in {d for d, _ in _dists.values()} and allowed is not None and \
+            not _installed[dist] & {_normalise(n) for n in allowed.split(",")}:
+        return f"{said}, installed but not loaded: GAME_LOAD_PLUGINS={allowed!r} leaves it out"
+    return (f"{said}, installed but it did not register it (see the warning above; "
+            f"{STRICT_ENV}=1 makes it an error)")
+
+
 
 
 @attrs.frozen
@@ -177,6 +235,8 @@ _pm: pluggy.PluginManager | None = None
 _dists: dict[str, tuple[str, str]] = {}
 _registry: Registry | None = None
 _warned: set[str] = set()  # warning lines already printed by this process
+#: every installed plugin's distribution, loaded or not -> its and its entry points' names
+_installed: dict[str, set[str]] = {}
 
 #: set (to 1) to make a broken plugin an error instead of a warning (plugin development)
 STRICT_ENV = "GAME_STRICT_PLUGINS"
@@ -233,6 +293,9 @@ def plugin_manager() -> pluggy.PluginManager:
         dist = ep.dist.name if ep.dist is not None else None
         found.append((ep, dist, ep.dist.version if ep.dist is not None else ""))
     installed = sorted({dist or ep.name for ep, dist, _ in found})
+    for ep, dist, _ in found:
+        _installed.setdefault(dist or ep.name, {_normalise(dist or ep.name)}).add(
+            _normalise(ep.name))
     if wanted:
         known = {_normalise(n) for ep, dist, _ in found for n in (dist or ep.name, ep.name)}
         for name in sorted(wanted - known):
@@ -329,6 +392,7 @@ def reset() -> None:
     _registry = None
     _dists.clear()
     _warned.clear()
+    _installed.clear()
 
 
 class Registry:
@@ -425,6 +489,7 @@ class Registry:
             choices = ", ".join(self.names(kind)) or "none installed"
             raise UnknownComponent(
                 f"unknown {SINGULAR[kind]} {name!r}; choose from: {choices}"
+                f"{install_hint(kind, name)}"
             ) from None
 
 
