@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import json
 import os
+import platform
 import signal
 import threading
 import time
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -315,6 +317,11 @@ def _on_sigterm(handler: Any) -> Any:
 
 
 def _versions(config: RunConfig) -> dict[str, str]:
+    """What a run records as meta ``versions`` (``game show --json``, the report): game-core,
+    the distributions of the plugins it uses, then its environment: ``python``, and numpy,
+    scikit-learn, torch, jax, pymunk where installed (the libraries that decide its numbers:
+    arrays, the task selection's K-means, the VEMs' and the domains' simulators), read from
+    their metadata so that none is imported."""
     reg = registry()
     used = {reg.get("domains", config.plugin).plugin}
     for key, name in config.components.items():
@@ -324,6 +331,12 @@ def _versions(config: RunConfig) -> dict[str, str]:
     for info in reg.plugins:
         if info.name in used:
             versions[info.distribution] = info.version
+    versions["python"] = platform.python_version()
+    for dist in ("numpy", "scikit-learn", "torch", "jax", "pymunk"):
+        try:
+            versions[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            pass
     return versions
 
 
