@@ -17,7 +17,7 @@ def test_every_hookspec_has_a_test_of_its_own():
     module = sys.modules[__name__]
     missing = [h for h in HOOKS if not callable(getattr(module, f"test_hook_{h}", None))]
     assert not missing, f"hookspecs without a test: {missing}"
-    assert len(HOOKS) == 9
+    assert len(HOOKS) == 10
 
 
 @pytest.fixture
@@ -199,6 +199,42 @@ def test_hook_register_executors(extra, tmp_path):
     Game(config, RunStore.create(tmp_path / "r", {"config": config.to_dict()}),
          executor="recording").run()
     assert batches[:3] == [20, 20, 10]  # the search's batches, then the tournament's
+
+
+def test_hook_register_loggers(extra, tmp_path):
+    rows = []
+
+    class Memory:
+        """Keeps the rows of the run in ``rows``, tagged with the text after ``memory:``."""
+
+        def __init__(self, target):
+            self.target = target
+
+        def write(self, row):
+            rows.append((self.target, row))
+
+        def close(self):
+            rows.append((self.target, "closed"))
+
+    class P:
+        @hookimpl
+        def register_loggers(register):
+            register("memory", Memory, help="rows kept in memory")
+
+    reg = extra(P, "memory-plugin")
+    assert reg.get("loggers", "memory").plugin == "memory-plugin"
+    from game import cli as cli_module
+
+    result = CliRunner().invoke(cli_module.cli, [
+        "run", "--plugin", "blotto", "--executor", "serial", "--quiet", "--out",
+        str(tmp_path / "r"), "--set", "n_gen=1", "--set", "budget=50", "--set", "batch_size=20",
+        "--log", "memory:tag"])
+    assert result.exit_code == 0, result.output
+    assert {t for t, _ in rows} == {"tag"} and rows[-1][1] == "closed"
+    searched = [r.evaluations for _, r in rows[:-1] if r.event == "search"]
+    assert searched == [20, 40, 50]  # one row per batch of the search
+    (end,) = [r for _, r in rows[:-1] if r.event == "generation"]
+    assert (end.generation, end.side, end.evaluations, end.duels) == (1, "red", 50, 100)
 
 
 def test_hook_register_commands(extra):

@@ -11,6 +11,7 @@ from .archives import CVTArchive, DataCVTArchive, GrowingArchive, SingleArchive
 from .descriptors import FeaturesDescriptor, PixelsDescriptor
 from .executors import ProcessExecutor, SerialExecutor
 from .hookspecs import hookimpl
+from .loggers import CsvLogger, JsonlLogger
 from .options import Option
 
 
@@ -61,6 +62,14 @@ def register_descriptors(register):
                  "metric": Option("cosine", choices=("euclidean", "cosine"))},
         help="average-pooled frames from the domain's renderer, concatenated",
     )
+
+
+@hookimpl(trylast=True)
+def register_loggers(register):
+    """The csv and jsonl progress loggers (``game run --log csv:PATH``)."""
+    register("csv", CsvLogger, help="a CSV line per batch and per generation, appended to PATH")
+    register("jsonl", JsonlLogger,
+             help="a JSON object per line, per batch and per generation, appended to PATH")
 
 
 @hookimpl(trylast=True)

@@ -47,8 +47,9 @@ from .errors import (
     one_line,
 )
 from .evaluation import make_executor
+from .loggers import Sink, make_loggers
 from .plugins import call_hook, plugin_manager, registry
-from .progress import RichReporter
+from .progress import Display, reporter
 from .schedule import last_generation
 from .skeleton import write_plugin
 from .store import FILENAME, RunStore
@@ -149,12 +150,15 @@ def settings(markdown) -> None:
 @click.option("--resume", type=click.Path(file_okay=False),
               help="Continue the run in this directory from its last checkpoint.")
 @click.option("--quiet", is_flag=True, help="No progress bars.")
+@click.option("--log", "logs", multiple=True, metavar="NAME:PATH",
+              help="Log the progress, per batch and per generation, repeatable: csv:PATH, "
+                   "jsonl:PATH (appended to), or a plugin's logger.")
 @click.option("--dry-run", "dry_run", is_flag=True,
               help="Check everything as a run would (same errors), print the resolved "
                    "configuration as the TOML file --config takes (the memory estimate in "
                    "its comments) and exit; nothing is written.")
 def run(plugin, descriptor, search_space, variation, renderer, presets, config_file, sets, seed,
-        out, executor, workers, scheduler, scheduler_timeout, resume, quiet, dry_run) -> None:
+        out, executor, workers, scheduler, scheduler_timeout, resume, quiet, logs, dry_run) -> None:
     """Run GAME on a domain, or resume a run.
 
     The core settings (--set KEY=VALUE, or KEY = VALUE in a --config file) are listed with
@@ -170,11 +174,13 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
     previous = _on_sigterm(_terminate)  # from the start: a LocalCluster starts workers
     try:
         registry().get("executors", executor)
+        sinks = make_loggers(logs)  # before anything is written: a bad --log fails here
         if resume:
             given = [plugin, descriptor, search_space, variation, renderer, config_file, seed, out]
             if any(v is not None for v in given) or presets or sets or dry_run:
                 fail("--resume continues a run with its stored settings; give only --resume, "
-                     "--executor, --workers, --scheduler, --scheduler-timeout and --quiet")
+                     "--executor, --workers, --scheduler, --scheduler-timeout, --quiet and "
+                     "--log")
             store = RunStore.open(resume)
             stored = store.meta("config")
             config = resolve(stored["plugin"], file=stored)
@@ -204,6 +210,8 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
             if dry_run:  # checked as the run would be: print what it would store, write nothing
                 _dry_run(config, comps, out, executor, getattr(engine, "workers", workers))
                 engine.close()
+                for sink in sinks:
+                    sink.logger.close()
                 _on_sigterm(previous)
                 return
             store = RunStore.create(out, {"config": config.to_dict(),
@@ -237,7 +245,7 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
     directory = Path(resume or out)
     again = _resume_command(directory, executor, scheduler)
     try:
-        reporter = None if quiet else _rich_reporter(config)
+        reporter = _reporter(config, quiet, sinks)
         game = Game(config, store, executor=engine, reporter=reporter, comps=comps)
         if reporter is not None:
             with reporter:
@@ -340,8 +348,11 @@ def _versions(config: RunConfig) -> dict[str, str]:
     return versions
 
 
-def _rich_reporter(config: RunConfig) -> RichReporter:
-    return RichReporter(last_generation(config))
+def _reporter(config: RunConfig, quiet: bool, sinks: list[Sink]) -> Display | None:
+    """The run's progress display and loggers; None when there is nothing to show or log."""
+    if quiet and not sinks:
+        return None
+    return reporter(last_generation(config), quiet=quiet, loggers=sinks)
 
 
 @cli.command()

@@ -53,6 +53,11 @@ def register_executors(register):
 
 
 @hookspec
+def register_loggers(register):
+    """Register progress loggers (``--log NAME:TARGET``): ``register(name, factory, help="")``."""
+
+
+@hookspec
 def register_commands(cli):
     """Add subcommands to the ``game`` click group ``cli``."""
 

@@ -17,7 +17,8 @@ The ``register`` callable each hook receives:
   component accepts to its default (the type of the default is the option's type), or to a
   :class:`game.Option` that gives the default with the values accepted
   (``Option(5, min=2, max=1000)``, ``Option("trade", choices=("trade", "random"))``);
-- ``register_archives``, ``register_executors``: ``register(name, factory, help="")``;
+- ``register_archives``, ``register_executors``, ``register_loggers``:
+  ``register(name, factory, help="")`` (a logger's factory: see :mod:`game.loggers`);
 - ``register_domains``: ``register(name, *, search_space, variation, evaluator,
   renderer=None, descriptors, options=None, config=None, presets=None, help="",
   score=None)``, naming
@@ -65,6 +66,7 @@ COMPONENT_KINDS = (
     "descriptors",
     "archives",
     "executors",
+    "loggers",
 )
 KINDS = (*COMPONENT_KINDS, "domains")
 SINGULAR = {
@@ -75,6 +77,7 @@ SINGULAR = {
     "descriptors": "descriptor",
     "archives": "archive",
     "executors": "executor",
+    "loggers": "logger",
     "domains": "plugin",
 }
 
@@ -83,6 +86,7 @@ ARGUMENTS: dict[str, tuple[str, ...]] = {
     **{kind: ("factory", "options", "help") for kind in COMPONENT_KINDS},
     "archives": ("factory", "help"),
     "executors": ("factory", "help"),
+    "loggers": ("factory", "help"),
     "domains": ("search_space", "variation", "evaluator", "renderer", "descriptors", "options",
                 "config", "presets", "help", "score"),
 }

@@ -17,9 +17,9 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
+from .. import progress
 from ..cliutil import MAX_INT, SOLUTION_ID, FiniteRange, json_text, known_executor
 from ..evaluation import Reporter
-from ..progress import RichReporter
 from ..schedule import last_generation
 from ..store import RunStore
 from .compare import compare as run_compare
@@ -58,7 +58,7 @@ def _reporter(quiet: bool):
     """A progress bar (a context manager), or a silent reporter with ``--quiet``."""
     if quiet:
         return nullcontext(Reporter())
-    return RichReporter(None)
+    return progress.reporter(None)
 
 
 #: the finest coverage grids the options allow: 10 000 x 10 000 PCA cells, and cells of side

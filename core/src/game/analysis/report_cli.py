@@ -12,9 +12,9 @@ from pathlib import Path
 
 import click
 
+from .. import progress
 from ..cliutil import SOLUTION_ID, FiniteRange, known_executor
 from ..errors import ReplayError, ReportError
-from ..progress import RichReporter
 from ..store import RunStore
 from .commands import open_for_analysis
 from .replay import VIDEO_EXTENSIONS, Replayer, check_writable, write_video
@@ -113,7 +113,7 @@ def report(directory, compare, out, videos, executor, workers, quiet) -> None:
             stores.append(open_for_analysis(other, "game report"))
         reporter = None
         if not quiet:
-            reporter = RichReporter(None)
+            reporter = progress.reporter(None)
             say = reporter.console.print  # lines above the live progress bar
         options = {"compare": stores[1:], "videos": videos, "executor": executor,
                    "workers": workers, "progress": say}
