@@ -12,6 +12,8 @@
 5. Coverage and QD-score side by side, on one PCA fitted over the tournaments of every run (a
    2-D descriptor's plane min-max normalised over every run, or raw with ``raw_units``): the
    mean over generations, and the cumulative value over all of them.
+
+The result is a :class:`~.results.Comparison` (its ``to_json()`` is ``game compare --json``).
 """
 
 from __future__ import annotations
