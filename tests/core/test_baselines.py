@@ -71,10 +71,10 @@ def test_both_sides_evolve_only_against_random_opponents(tmp_path):
 def test_analyze_rates_both_sides_evolved_generations_not_their_opponents(tmp_path):
     store = run(tmp_path, "mtmb", ("mtmb-me",))
     result = analyze(store)
-    assert result["generations"] == {"red": [1], "blue": [3]}
-    assert set(result["elo"]["red"]) == {"1"} and set(result["elo"]["blue"]) == {"3"}
-    assert np.isfinite(result["elo"]["red"]["1"]) and np.isfinite(result["elo"]["blue"]["3"])
-    rated = {int(i) for i in result["ratings"]}
+    assert (result.generations.red, result.generations.blue) == ((1,), (3,))
+    assert set(result.elo.red) == {1} and set(result.elo.blue) == {3}
+    assert np.isfinite(result.elo.red[1]) and np.isfinite(result.elo.blue[3])
+    rated = set(result.ratings)
     assert rated == set(store.tasks(1)) | set(store.tasks(3))
     assert not rated & (set(store.tasks(0)) | set(store.tasks(2)))
 
@@ -126,10 +126,10 @@ def test_compare_takes_game_mtmb_me_and_me_runs_of_one_match_up(tmp_path):
     stores = [run(tmp_path, "game"), run(tmp_path, "mtmb", ("mtmb-me",)),
               run(tmp_path, "me", ("me",), n_task=1)]
     result = compare(stores, ["game", "mtmb-me", "me"], top=3)
-    assert [row["run"] for row in result["table"]] == ["game", "mtmb-me", "me"]
-    assert len(result["variants"]) == 3
+    assert [row.run for row in result.table] == ["game", "mtmb-me", "me"]
+    assert len(result.variants) == 3
     # each run brings its evolved sides' best: 3 + 3 per side, ME one per side
-    assert [len(v) for v in result["elo"].values()] == [6, 6, 2]
+    assert [len(v) for v in result.elo.values()] == [6, 6, 2]
 
 
 def test_an_interrupted_each_once_run_resumes_exactly(tmp_path):
@@ -188,7 +188,8 @@ def test_the_red_and_blue_halves_run_alone(tmp_path):
     assert [(r.side, r.evaluations) for r in blue.generation_rows()] == [
         ("red", 0), ("blue", 128)]
     # one evolved side: its analysis also takes the opponents it was evolved against
-    assert analyze(blue)["generations"] == {"red": [0], "blue": [1]}
+    generations = analyze(blue).generations
+    assert (generations.red, generations.blue) == ((0,), (1,))
 
 
 def test_the_schedule_of_each_setting():

@@ -15,7 +15,8 @@ def test_game_and_its_me_baseline_of_one_match_up_compare(hearthbreaker, tmp_pat
     assert [(r.side, r.evaluations) for r in rows] == [
         ("blue", 0), ("red", 200), ("red", 0), ("blue", 200)]
     assert sum(r.evaluations for r in game.generation_rows()) == 400
-    assert analyze(me)["generations"] == {"red": [1], "blue": [3]}
+    generations = analyze(me).generations
+    assert (generations.red, generations.blue) == ((1,), (3,))
     result = compare([game, me], ["game", "me"], top=3)
-    assert [row["run"] for row in result["table"]] == ["game", "me"]
-    assert [len(v) for v in result["elo"].values()] == [6, 2]
+    assert [row.run for row in result.table] == ["game", "me"]
+    assert [len(v) for v in result.elo.values()] == [6, 2]

@@ -398,11 +398,6 @@ class Analysis:
             timings={_str(k, "timings"): _float(v, f"timings.{k}") for k, v in timings.items()},
         )
 
-    def __getitem__(self, key: str) -> Any:
-        """``to_json()[key]``, for callers written against the dictionary earlier releases
-        returned; new code reads the attributes."""
-        return self.to_json()[key]
-
 
 # -- game compare -----------------------------------------------------------------------------
 
@@ -576,8 +571,3 @@ class Comparison:
             pca=None if pca is None else PcaVariance.from_json(pca),
             grid=Grid.from_json(_key(data, "grid", "comparison")),
         )
-
-    def __getitem__(self, key: str) -> Any:
-        """``to_json()[key]``, for callers written against the dictionary earlier releases
-        returned; new code reads the attributes."""
-        return self.to_json()[key]
