@@ -7,10 +7,13 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2] / "core" / "src"
-#: what a function may import: the optional dependencies of the extras, and the module of
-#: the core that needs one at import (game.dask_executor imports distributed)
-OPTIONAL = {"matplotlib", "imageio", "imageio_ffmpeg", "distributed", "dask", "PIL",
-            "game.dask_executor"}
+#: what a function may import: the optional dependencies of the extras, the module of the core
+#: that needs one at import (game.dask_executor imports distributed), and the two heavy
+#: dependencies scikit-learn and SciPy, imported where they are used because importing them
+#: takes about 1.5 s (sklearn alone 1 s) that every `game` command, `--help` included, would
+#: pay; no module of the core is imported inside a function
+OPTIONAL = {"matplotlib", "imageio", "imageio_ffmpeg", "distributed", "dask", "PIL", "pandas",
+            "game.dask_executor", "sklearn", "scipy"}
 
 
 def modules() -> dict[str, Path]:
@@ -117,3 +120,14 @@ def test_nothing_below_the_command_line_imports_it():
 def test_no_function_level_imports_but_optional_dependencies():
     _, nested = graph()
     assert nested == []
+
+
+def test_the_command_line_starts_without_the_heavy_dependencies():
+    import subprocess
+    import sys
+
+    code = ("import sys, game.cli, game.builtins; print(sorted({m.split('.')[0] for m in "
+            "sys.modules} & {'sklearn', 'scipy', 'matplotlib', 'pandas', 'distributed'}))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "[]"

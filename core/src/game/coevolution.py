@@ -37,8 +37,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from sklearn.cluster import KMeans
-from sklearn.exceptions import ConvergenceWarning
 
 from .config import Components, RunConfig, build
 from .errors import RunError
@@ -81,6 +79,9 @@ def select_tasks(elites: Any, n_task: int, metric: str, fitness: str,
     x = np.asarray(elites.behaviour, dtype=np.float64)
     if metric == "cosine":
         x = x / np.maximum(np.linalg.norm(x, axis=1, keepdims=True), 1e-12)
+    from sklearn.cluster import KMeans  # heavy: imported on first use
+    from sklearn.exceptions import ConvergenceWarning
+
     k = min(n_task, n)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)

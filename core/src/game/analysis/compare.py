@@ -22,7 +22,6 @@ import itertools
 from typing import Any
 
 import numpy as np
-from scipy.stats import mannwhitneyu
 
 from ..config import build
 from ..evaluation import Context, Reporter, make_executor
@@ -180,6 +179,8 @@ def _tests(variants: list[Variant], names: list[str], per_run: dict[int, list[fl
            ) -> list[MannWhitney]:
     """Step 4's tests: Mann-Whitney U (two-sided) between every pair of variants on their
     picks' Elo values, Bonferroni-corrected (p times the number of pairs, at most 1)."""
+    from scipy.stats import mannwhitneyu  # heavy: imported on first use
+
     index = {name: k for k, name in enumerate(names)}
     tests = []
     n_tests = max(1, len(variants) * (len(variants) - 1) // 2)

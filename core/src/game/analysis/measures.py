@@ -2,18 +2,20 @@
 open-endedness (new ranking vectors), behavioural complexity (action entropy).
 
 Coverage and QD-score (paper, "Visual Diversity"): behaviours are projected on the two first
-principal components of one PCA fitted over every behaviour being compared (a seeded sample
-of at most ``PCA_SAMPLE`` of them when there are more), min-max scaled to [0, 1], and binned on a
+principal components of one PCA fitted over every behaviour being compared (a seeded sample of
+at most ``PCA_SAMPLE`` of them when there are more), min-max scaled to [0, 1], and binned on a
 ``bins x bins`` grid (100 x 100 in the paper). A 2-D descriptor needs no PCA: its plane is
 min-max normalised to [0, 1] (each axis over every point being compared, as the reference does)
 and binned with square cells of side ``bin_size`` (:func:`unit_bin_cells`; the reference's
-Hearthbreaker table uses 0.05, its Elo grid 0.1); ``raw_units`` keeps the raw values instead
-(:func:`bin_cells`, values taken in [0, 1]). A side's elites in a generation are, per cell, the
-best score among the duels its tasks played; coverage is the share of occupied cells, QD-score
-the sum of the elites' scores divided by the number of cells (the mean over all cells, empty
-ones counting 0). Both are also given cumulatively, as the reference plots them: over the duels
-of the side's generations up to and including each one, on the same grid. Scores, not raw
-fitness, are used so that the QD-score is non-negative and comparable across domains.
+Hearthbreaker table uses 0.05, its Elo grid 0.1); ``raw_units`` places the values within the
+descriptor's declared bounds instead (each axis's ``[low, high]`` as [0, 1]:
+:func:`~.points.within_bounds`), binned alike, so coverage is at most 1. A side's elites in a
+generation are, per cell, the best score among the duels its tasks played; coverage is the
+share of occupied cells, QD-score the sum of the elites' scores divided by the number of cells
+(the mean over all cells, empty ones counting 0). Both are also given cumulatively, as the
+reference plots them: over the duels of the side's generations up to and including each one, on
+the same grid. Scores, not raw fitness, are used so that the QD-score is non-negative and
+comparable across domains.
 
 Solution size is the domain's size of each task, averaged per generation. Behavioural
 complexity needs action counts: a domain reports them as the features ``atomic_counts_red``
@@ -31,8 +33,6 @@ from collections.abc import Iterable
 
 import attrs
 import numpy as np
-from scipy.stats import rankdata
-from sklearn.decomposition import PCA
 
 from ..store import RunStore
 from .results import Grid, Series, Sides
@@ -45,6 +45,7 @@ class Projection:
     """A 2-D PCA fitted on a sample of behaviours, then min-max scaling to [0, 1]."""
 
     def __init__(self, sample: np.ndarray, seed: int = 0):
+        from sklearn.decomposition import PCA  # heavy: imported on first use
 
         sample = np.asarray(sample, dtype=np.float64)
         n_comp = min(2, sample.shape[1], max(1, sample.shape[0]))
@@ -101,12 +102,6 @@ def unit_bin_cells(xy: np.ndarray, bin_size: float) -> tuple[np.ndarray, int]:
     return ij[:, 0] * per_axis + ij[:, 1], per_axis * per_axis
 
 
-def bin_cells(xy: np.ndarray, bin_size: float) -> np.ndarray:
-    """Cell keys of raw 2-D points on a grid of square cells of side ``bin_size``."""
-    ij = np.floor(np.asarray(xy, dtype=np.float64) / bin_size).astype(np.int64)
-    return ij[:, 0] * 1_000_003 + ij[:, 1]
-
-
 def coverage_qd(cells: np.ndarray, values: np.ndarray, n_cells: int) -> tuple[float, float]:
     """Coverage and QD-score of the elites (best value per cell) among ``n_cells`` cells.
 
@@ -127,6 +122,8 @@ def coverage_qd(cells: np.ndarray, values: np.ndarray, n_cells: int) -> tuple[fl
 def ranking_vectors(scores: np.ndarray) -> list[tuple[int, ...]]:
     """Each row's ranking of the columns (1 = the column it scores best against; ties share
     the lowest rank; invalid duels, NaN, rank last)."""
+
+    from scipy.stats import rankdata  # heavy: imported on first use
 
     s = np.where(np.isfinite(scores), scores, -1.0)
     ranks = rankdata(-s, method="min", axis=1).astype(np.int64)
@@ -199,8 +196,9 @@ def side_measures(t: Tournament, s: np.ndarray, points: Sides[np.ndarray] | None
     Args:
         t: the tournament.
         s: ``(R, B)`` Red's score in each duel (NaN where invalid); Blue's is ``1 - s``.
-        points: each side's ``(R, B, 2)`` points of the duels, in [0, 1] unless the grid
-            bins a 2-D plane's raw values; None: novelty only (coverage series empty).
+        points: each side's ``(R, B, 2)`` points of the duels, in [0, 1] (a PCA's, a 2-D
+            plane min-max normalised or within the descriptor's bounds); None: novelty only
+            (coverage series empty).
         grid: the PCA grid (``bins``) or a 2-D plane's cells (``bin_size``, ``plane``).
     """
     out: dict[str, dict[str, Series]] = {
@@ -222,10 +220,7 @@ def side_measures(t: Tournament, s: np.ndarray, points: Sides[np.ndarray] | None
             if grid.bins is not None:
                 cells = grid_cells(xy[ok], grid.bins)
                 n_cells = grid.bins * grid.bins
-            elif grid.raw_units:
-                cells = bin_cells(xy[ok], size)
-                n_cells = int(np.ceil(1 / size)) ** 2
-            else:
+            else:  # min-max or within the bounds: [0, 1]² either way
                 cells, n_cells = unit_bin_cells(xy[ok], size)
             out["coverage"][side][g], out["qd_score"][side][g] = coverage_qd(
                 cells, val[ok], n_cells)

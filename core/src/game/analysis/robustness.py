@@ -6,7 +6,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy.stats import spearmanr
 
 from ..evaluation import Reporter
 from ..store import RunStore
@@ -40,6 +39,8 @@ def seed_robustness(store: RunStore, t: Tournament, ratings: Ratings, domain: An
         seed: the replay's duel seed (:func:`check_robustness_seed`).
         executor, workers, reporter: how the replay's duels are played.
     """
+    from scipy.stats import spearmanr  # heavy: imported on first use
+
     generations = sorted({*t.red_gens, *t.blue_gens})
     t2 = play(store, generations, tag=f"seed-{seed}", seed=seed, executor=executor,
               workers=workers, reporter=reporter)

@@ -42,8 +42,6 @@ import warnings
 from typing import Any
 
 import numpy as np
-from sklearn.cluster import KMeans
-from sklearn.exceptions import ConvergenceWarning
 
 from .base import (
     IMPROVED,
@@ -142,6 +140,8 @@ class CVTArchive(Archive):
         return self._fit_and_insert()
 
     def _fit_and_insert(self) -> np.ndarray:
+        from sklearn.cluster import KMeans  # heavy: imported on first use
+        from sklearn.exceptions import ConvergenceWarning
 
         n = int(self._bcount)
         beh = self._bbeh[:n]
@@ -217,6 +217,8 @@ class DataCVTArchive(CVTArchive):
 
 @functools.lru_cache(maxsize=4)
 def _uniform_centroids(seed: int, n_cell: int, dim: int, cosine: bool, n_init: int) -> np.ndarray:
+    from sklearn.cluster import KMeans  # heavy: imported on first use
+    from sklearn.exceptions import ConvergenceWarning
 
     points = np.random.default_rng(seed).random((10 * n_cell, dim), dtype=_F32)
     km = KMeans(n_clusters=n_cell, n_init=n_init, random_state=seed)
