@@ -6,7 +6,12 @@ GAME evolves the decks (a class and 30 cards) of two classes, Red's and Blue's
 both played by the Trade agent; fitness is the mean life difference. The card pool is the
 launch Basic and Classic cards of HearthSim's hearthstone-data that the engine implements
 (:mod:`.cards`, ``game hearthbreaker cards``); the engine is our own (:mod:`.engine`), not
-Hearthbreaker. Modules: :mod:`.cards` (pool and effect vocabulary), :mod:`.engine` (rules),
+Hearthbreaker. Modules, along the pipeline: card text to effects -- :mod:`.vocabulary` (the
+ops, selectors, events and triggers as IntEnums), :mod:`.parsing` (the phrase rules, one named
+rule each), :mod:`.cards` (the pool); the game -- :mod:`.state` (game, players, minions),
+:mod:`.targeting` (one rule per selector), :mod:`.effects` (one handler per op),
+:mod:`.actions` (the interpreter and basic actions), :mod:`.turns` (playing, attacking, the
+turn loop), :mod:`.engine` (the rules in prose, and the names others import); then
 :mod:`.agents` (Trade and random agents), :mod:`.decks` (genome, variation, deck codes,
 starting decks), :mod:`.duel` (evaluator, ``mana`` descriptor), :mod:`.cli` (commands).
 """
