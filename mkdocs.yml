@@ -25,6 +25,7 @@ nav:
       - Vision embedding descriptors: guides/vem.md
       - Running on a cluster: guides/dask.md
       - The run store: guides/store.md
+      - Python API: guides/python.md
       - Reliability: guides/reliability.md
       - Writing a plugin: guides/plugins.md
       - Layout and benchmarks: guides/development.md

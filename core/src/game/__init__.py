@@ -19,6 +19,9 @@ for a plugin module that only needs :func:`hookimpl` at import.
   :class:`EvaluationRow`, :class:`DuelRow`, :class:`EventRow`), :class:`Replayer`
   (a run's components, to replay or re-score its solutions), :func:`executor_for` (an
   executor that plays matchups with an evaluator).
+- From Python: :func:`run` (a run, as ``game run``), :func:`analyze` (as ``game analyze``),
+  pandas tables :func:`elites_frame`, :func:`tasks_frame`, :func:`duels_frame`,
+  :func:`analysis_frame`, and :func:`plot_archive` (a heat map on a matplotlib ``Axes``).
 - Commands: :class:`CommandGroup` (a plugin's click group: errors as one line),
   :data:`SOLUTION_ID`, :func:`json_text` (strict JSON output).
 """
@@ -49,6 +52,11 @@ _LAZY: dict[str, str] = {
                      "DuelRow", "EventRow"), "game.rows"),
     "Replayer": "game.analysis.replay",
     "executor_for": "game.evaluation",
+    "run": "game.api",
+    "analyze": "game.analysis.pipeline",
+    **dict.fromkeys(("elites_frame", "tasks_frame", "duels_frame", "analysis_frame"),
+                    "game.frames"),
+    "plot_archive": "game.plots",
     **dict.fromkeys(("CommandGroup", "SOLUTION_ID", "json_text"), "game.cliutil"),
 }
 

@@ -10,29 +10,23 @@ below the command line imports it.
 from __future__ import annotations
 
 import json
-import os
-import platform
 import signal
 import threading
-import time
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import click
 
 from ._version import __version__
+from .api import default_directory, start
 from .cliutil import CommandGroup, json_text
 from .coevolution import Game
 from .config import (
-    KIND,
     RunConfig,
-    build,
     estimate_memory,
     load_file,
     parse_sets,
     physical_memory,
-    resolve,
     settings_rows,
     settings_table,
 )
@@ -46,7 +40,6 @@ from .errors import (
     StoreError,
     one_line,
 )
-from .evaluation import make_executor
 from .loggers import Sink, make_loggers
 from .plugins import call_hook, plugin_manager, registry
 from .progress import Display, reporter
@@ -181,17 +174,10 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
                 fail("--resume continues a run with its stored settings; give only --resume, "
                      "--executor, --workers, --scheduler, --scheduler-timeout, --quiet and "
                      "--log")
-            store = RunStore.open(resume)
-            stored = store.meta("config")
-            config = resolve(stored["plugin"], file=stored)
-            if store.meta_or("status", None) == "done":
-                _on_sigterm(previous)
-                click.echo(f"{resume}: the run is already complete")
-                return
-            comps = build(config)
-            engine = make_executor(comps, executor, workers, **options)
-        else:
             overrides: dict[str, Any] = {}
+            file = None
+        else:
+            overrides = {}
             if seed is not None:
                 overrides["seed"] = seed
             chosen = {"descriptor": descriptor, "search_space": search_space,
@@ -199,26 +185,27 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
             chosen = {k: v for k, v in chosen.items() if v is not None}
             if chosen:
                 overrides["components"] = chosen
-            config = resolve(
-                plugin, presets,
-                load_file(config_file) if config_file else None,
-                parse_sets(sets), overrides,
-            )
-            comps = build(config)  # before anything is written: a bad descriptor fails here
-            engine = make_executor(comps, executor, workers, **options)
-            out = out or os.path.join("runs", f"{config.plugin}-{time.strftime('%Y%m%d-%H%M%S')}")
-            if dry_run:  # checked as the run would be: print what it would store, write nothing
-                _dry_run(config, comps, out, executor, getattr(engine, "workers", workers))
-                engine.close()
-                for sink in sinks:
-                    sink.logger.close()
-                _on_sigterm(previous)
-                return
-            store = RunStore.create(out, {"config": config.to_dict(),
-                                          "versions": _versions(config),
-                                          "created": time.strftime("%Y-%m-%dT%H:%M:%S")})
-        store.set_meta("executor", {"name": executor, **options,
-                                    "workers": getattr(engine, "workers", workers)})
+            file = load_file(config_file) if config_file else None
+            # known here, so that an interruption while the store is created names it
+            named = plugin or (file or {}).get("plugin")
+            out = out or (default_directory(str(named)) if named else None)
+        started = start(plugin, presets=presets, file=file, sets=parse_sets(sets),
+                        overrides=overrides, out=out, executor=executor, workers=workers,
+                        executor_options=options, resume=resume, dry_run=dry_run)
+        config, comps, engine, store = (started.config, started.comps, started.executor,
+                                        started.store)
+        if started.complete:
+            _on_sigterm(previous)
+            click.echo(f"{resume}: the run is already complete")
+            return
+        out = str(started.directory)
+        if dry_run:  # checked as the run would be: print what it would store, write nothing
+            _dry_run(config, comps, out, executor, getattr(engine, "workers", workers))
+            engine.close()
+            for sink in sinks:
+                sink.logger.close()
+            _on_sigterm(previous)
+            return
     except USER_ERRORS as exc:
         _on_sigterm(previous)
         if engine is not None:
@@ -322,30 +309,6 @@ def _on_sigterm(handler: Any) -> Any:
     if handler is None or threading.current_thread() is not threading.main_thread():
         return None
     return signal.signal(signal.SIGTERM, handler)
-
-
-def _versions(config: RunConfig) -> dict[str, str]:
-    """What a run records as meta ``versions`` (``game show --json``, the report): game-core,
-    the distributions of the plugins it uses, then its environment: ``python``, and numpy,
-    scikit-learn, torch, jax, pymunk where installed (the libraries that decide its numbers:
-    arrays, the task selection's K-means, the VEMs' and the domains' simulators), read from
-    their metadata so that none is imported."""
-    reg = registry()
-    used = {reg.get("domains", config.plugin).plugin}
-    for key, name in config.components.items():
-        if name is not None:
-            used.add(reg.get(KIND[key], name).plugin)
-    versions = {"game-core": __version__}
-    for info in reg.plugins:
-        if info.name in used:
-            versions[info.distribution] = info.version
-    versions["python"] = platform.python_version()
-    for dist in ("numpy", "scikit-learn", "torch", "jax", "pymunk"):
-        try:
-            versions[dist] = metadata.version(dist)
-        except metadata.PackageNotFoundError:
-            pass
-    return versions
 
 
 def _reporter(config: RunConfig, quiet: bool, sinks: list[Sink]) -> Display | None:

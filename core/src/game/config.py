@@ -179,6 +179,15 @@ def parse_sets(items: Iterable[str]) -> dict[str, Any]:
     return out
 
 
+def nest_sets(settings: Mapping[str, Any]) -> dict[str, Any]:
+    """``{"a": 1, "domain.x": 2}`` -> nested ``{"a": 1, "domain": {"x": 2}}``: what
+    :func:`parse_sets` makes of ``--set`` items, the values kept as given (not parsed)."""
+    out: dict[str, Any] = {}
+    for key, value in settings.items():
+        _assign(out, str(key).strip(), value)
+    return out
+
+
 def _assign(out: dict[str, Any], key: str, value: Any) -> None:
     table, dot, rest = key.partition(".")
     if dot:

@@ -39,7 +39,8 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     Args:
         store: the run.
         generations: generations of both sides in the tournament (default: 1..n_gen).
-        executor, workers: how missing duels are evaluated.
+        executor: how missing duels are evaluated (``serial``, ``process``, a plugin's).
+        workers: its worker processes (default: one per core).
         bins: PCA grid resolution (cells per axis).
         bin_size: cell side for 2-D descriptors (no PCA), on their plane min-max normalised
             to [0, 1] (the reference's).
