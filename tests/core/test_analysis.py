@@ -407,22 +407,23 @@ def test_a_per_side_descriptor_is_analysed_on_each_sides_own_half(tmp_path):
     store = make_run(tmp_path, n_gen=2, components={"descriptor": "features"},
                      domain={"fields": 2}, descriptor={"names": "allocations", "per_side": True})
     genomes = store.genomes(list(range(store.meta("next_id"))))
-    # the reference's: each side's plane min-max normalised; raw_units: the raw allocations
-    for raw_units in (False, True):
-        result = analyze(store, raw_units=raw_units)
-        assert result.per_side is True and result.pca is None
-        assert result.grid.to_json() == {"bin_size": 0.1,
-                                         "plane": "raw" if raw_units else "min-max"}
-        for side in ("red", "blue"):
-            points = tournament_points(store, side)
-            assert len(points.xy)
-            ids = points.red_id if side == "red" else points.blue_id
-            raw = np.array([genomes[int(i)] for i in ids], float)
-            lo, hi = raw.min(axis=0), raw.max(axis=0)
-            expected = raw if raw_units else (raw - lo) / np.where(hi > lo, hi - lo, 1)
-            np.testing.assert_allclose(points.xy, expected, atol=1e-6)
-            for g in result.generations.of(side):
-                assert 0 < result.coverage.of(side)[g] <= 1
+    # the reference's: each side's plane min-max normalised (raw_units needs bounds, which
+    # the features descriptor does not declare: tests/core/test_descriptor_bounds.py)
+    with pytest.raises(AnalysisError, match="declares no bounds"):
+        analyze(store, raw_units=True)
+    result = analyze(store)
+    assert result.per_side is True and result.pca is None
+    assert result.grid.to_json() == {"bin_size": 0.1, "plane": "min-max"}
+    for side in ("red", "blue"):
+        points = tournament_points(store, side)
+        assert len(points.xy)
+        ids = points.red_id if side == "red" else points.blue_id
+        raw = np.array([genomes[int(i)] for i in ids], float)
+        lo, hi = raw.min(axis=0), raw.max(axis=0)
+        expected = (raw - lo) / np.where(hi > lo, hi - lo, 1)
+        np.testing.assert_allclose(points.xy, expected, atol=1e-6)
+        for g in result.generations.of(side):
+            assert 0 < result.coverage.of(side)[g] <= 1
     # higher-dimensional halves: one PCA per side, its own points for each side
     store = make_run(tmp_path, "pca", n_gen=2, components={"descriptor": "features"},
                      descriptor={"names": "allocations", "per_side": True})

@@ -172,6 +172,22 @@ class Descriptor:
             sides"): some of the paper's descriptors describe one side's genome, not the duel
             (hearthbreaker's mana curve of a deck); shared, the opponent's half would take part
             in each side's task clustering and in the CVT centroids. The default keeps DESIGN.
+        bounds: None (default): unbounded or unknown. Else ``dim`` pairs ``(low, high)``, one
+            per dimension with ``low < high``; a side may be ``-math.inf`` / ``math.inf``
+            where only the other is known. Every behaviour is checked against them where the
+            duels are played (:meth:`game.evaluation.Context.play`, see ``out_of_bounds``),
+            and ``game analyze --raw-units`` bins a 2-D descriptor within them (finite ones).
+        labels: None (default): ``"descriptor 1"`` .. ``"descriptor dim"`` (:func:`axis_labels`).
+            Else ``dim`` short axis names (the report's axes, the out-of-bounds reasons).
+        out_of_bounds: what a behaviour outside ``bounds`` makes of its duel: ``"invalid"``
+            (default) an invalid outcome with the reason (e.g. ``behaviour 1.7 outside [0, 1]
+            in dimension 'mean mana'``), counted like any invalid outcome; ``"clip"``: the
+            behaviour clipped into the bounds (for a descriptor whose values may pass its
+            bounds by rounding).
+
+    ``bounds`` and ``labels`` are checked against ``dim`` once :meth:`bind` has been called
+    (:func:`check_declared`, when the run's components are built): one ``Error:`` line before
+    anything is written.
     """
 
     dim: int = 0
@@ -179,6 +195,9 @@ class Descriptor:
     needs: frozenset[str] = frozenset()
     n_frames: int = 0
     per_side: bool = False
+    bounds: Sequence[tuple[float, float]] | None = None
+    labels: Sequence[str] | None = None
+    out_of_bounds: str = "invalid"
 
     def bind(self, evaluator: Evaluator, renderer: Renderer | None) -> None:
         """Called once before use with the run's evaluator and renderer (to size ``dim``)."""
@@ -204,6 +223,73 @@ def side_part(descriptor: Descriptor, side: Side) -> slice:
 def side_behaviours(descriptor: Descriptor, behaviours: np.ndarray, side: Side) -> np.ndarray:
     """The part of duel behaviours ``(n, dim)`` that ``side``'s archives hold."""
     return behaviours[:, side_part(descriptor, side)]
+
+
+#: the values of :attr:`Descriptor.out_of_bounds`
+OUT_OF_BOUNDS = ("invalid", "clip")
+
+
+def axis_labels(descriptor: Descriptor) -> tuple[str, ...]:
+    """The ``dim`` axis names of a descriptor: its ``labels``, or ``"descriptor 1"`` ..
+    ``"descriptor dim"`` when it declares none."""
+    labels = getattr(descriptor, "labels", None)
+    if labels is None:
+        return tuple(f"descriptor {i + 1}" for i in range(int(descriptor.dim)))
+    return tuple(str(label) for label in labels)
+
+
+def bounds_array(descriptor: Descriptor) -> np.ndarray | None:
+    """``(dim, 2)`` float64 ``[low, high]`` rows of a descriptor's ``bounds``; None without."""
+    bounds = getattr(descriptor, "bounds", None)
+    if bounds is None:
+        return None
+    return np.asarray([[float(lo), float(hi)] for lo, hi in bounds], dtype=np.float64
+                      ).reshape(-1, 2)
+
+
+def check_declared(descriptor: Descriptor, name: str) -> None:
+    """Raise :class:`IncompatibleComponents` (one line) when a bound descriptor's ``bounds``,
+    ``labels`` or ``out_of_bounds`` do not fit its ``dim`` (see :class:`Descriptor`)."""
+    dim = int(descriptor.dim)
+    what = f"descriptor {name!r}"
+    policy = getattr(descriptor, "out_of_bounds", "invalid")
+    if policy not in OUT_OF_BOUNDS:
+        raise IncompatibleComponents(
+            f"{what} has out_of_bounds {policy!r}; choose from: {', '.join(OUT_OF_BOUNDS)}")
+    bounds = getattr(descriptor, "bounds", None)
+    if bounds is not None:
+        try:
+            pairs = [tuple(pair) for pair in bounds]
+        except TypeError:
+            raise IncompatibleComponents(
+                f"{what} declares bounds that are not (low, high) pairs") from None
+        if len(pairs) != dim:
+            raise IncompatibleComponents(
+                f"{what} declares {len(pairs)} bounds for its {dim} dimensions; give one "
+                "(low, high) per dimension, or None")
+        for i, pair in enumerate(pairs):
+            try:
+                lo, hi = (float(v) for v in pair)
+            except (TypeError, ValueError):
+                raise IncompatibleComponents(
+                    f"{what} declares bounds {pair!r} in dimension {i + 1}, not a (low, high) "
+                    "pair of numbers") from None
+            if not lo < hi:  # NaN too
+                raise IncompatibleComponents(
+                    f"{what} declares bounds ({lo:g}, {hi:g}) in dimension {i + 1}; low must "
+                    "be below high")
+    labels = getattr(descriptor, "labels", None)
+    if labels is not None:
+        if isinstance(labels, str) or len(labels) != dim:
+            n = 1 if isinstance(labels, str) else len(labels)
+            raise IncompatibleComponents(
+                f"{what} declares {n} labels for its {dim} dimensions; give one short name "
+                "per dimension, or None")
+        bad = [i + 1 for i, label in enumerate(labels) if not isinstance(label, str)
+               or not label.strip()]
+        if bad:
+            raise IncompatibleComponents(
+                f"{what} has an empty or non-text label in dimension {bad[0]}")
 
 
 def frame_timesteps(n_steps: int, n_frames: int) -> list[int]:

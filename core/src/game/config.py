@@ -21,7 +21,7 @@ from typing import Any
 
 import attrs
 
-from .components import check_compatible, frame_timesteps
+from .components import check_compatible, check_declared, frame_timesteps
 from .errors import ConfigError  # noqa: F401 (re-exported)
 from .model import MAX_STORED_FEATURE
 from .options import Option
@@ -423,6 +423,7 @@ def build(config: RunConfig) -> Components:
             made["descriptor"], {k: str(v) for k, v in config.components.items()},
         )
         made["descriptor"].bind(made["evaluator"], made["renderer"])
+        check_declared(made["descriptor"], str(config.components["descriptor"]))
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     descriptor = made["descriptor"]

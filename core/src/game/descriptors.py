@@ -27,13 +27,21 @@ class FeaturesDescriptor(Descriptor):
     With ``per_side``, every named feature is Red's half then Blue's half (e.g. both
     allocations); the behaviour is then all Red halves, then all Blue halves, and each side's
     archives hold its own (see :attr:`Descriptor.per_side`).
+
+    Unbounded: the evaluator contract declares features' lengths, not their ranges, so
+    ``bounds`` is None unless given (``bounds``: one ``(low, high)`` per dimension of the
+    behaviour, as :attr:`Descriptor.bounds`; a subclass that knows its features' ranges gives
+    them). Labels are the features' names (``mana[2]`` for the third number of ``mana``, a
+    feature of length 1 by its name alone), in the behaviour's order.
     """
 
-    def __init__(self, names: str = "", metric: str = "euclidean", per_side: bool = False):
+    def __init__(self, names: str = "", metric: str = "euclidean", per_side: bool = False,
+                 bounds: Sequence[tuple[float, float]] | None = None):
         self.metric = _check_metric(metric)
         self._names = [n.strip() for n in names.split(",") if n.strip()]
         self.needs = frozenset(self._names)
         self.per_side = per_side
+        self.bounds = None if bounds is None else tuple((lo, hi) for lo, hi in bounds)
 
     def bind(self, evaluator: Evaluator, renderer: Renderer | None) -> None:
         """Take all declared features when none were named, and size ``dim``."""
@@ -46,6 +54,11 @@ class FeaturesDescriptor(Descriptor):
                 raise ValueError(f"descriptor.per_side splits every feature into Red's and "
                                  f"Blue's halves, but {', '.join(odd)} has an odd length")
         self.dim = sum(int(evaluator.features.get(n, 0)) for n in self._names)
+        parts = [[n if int(evaluator.features.get(n, 0)) == 1 else f"{n}[{i}]"
+                  for i in range(int(evaluator.features.get(n, 0)))] for n in self._names]
+        if self.per_side:  # all Red halves, then all Blue halves, as describe orders them
+            parts = [p[: len(p) // 2] for p in parts] + [p[len(p) // 2:] for p in parts]
+        self.labels = tuple(label for part in parts for label in part)
 
     def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
         """``(batch, dim)`` float32: the features of each outcome, concatenated."""
@@ -62,7 +75,8 @@ class PixelsDescriptor(Descriptor):
     """Frames average-pooled to ``resolution``², scaled to [0, 1], flattened, concatenated.
 
     A cheap, domain-agnostic stand-in for a vision embedding model: it needs no weights, so it
-    works everywhere, but it compares pixels, not what they depict.
+    works everywhere, but it compares pixels, not what they depict. Bounds [0, 1] in every
+    dimension (means of uint8 values over 255).
     """
 
     def __init__(self, frames: int = 5, resolution: int = 16, grayscale: bool = False,
@@ -74,6 +88,7 @@ class PixelsDescriptor(Descriptor):
         self.resolution = resolution
         self.grayscale = grayscale
         self.dim = frames * resolution * resolution * (1 if grayscale else 3)
+        self.bounds = ((0.0, 1.0),) * self.dim
 
     def bind(self, evaluator: Evaluator, renderer: Renderer | None) -> None:
         """Check the renderer's frames can be pooled to the resolution."""

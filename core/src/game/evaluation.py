@@ -5,7 +5,8 @@ the valid outcomes, and turn duels into the rows the store keeps.
 :class:`Context` is what every phase of a run shares (config, components, store, executor,
 progress, the genomes in memory); the search, the loop and the analysis's tournaments all
 evaluate through :meth:`Context.play`, so a duel is played and described the same way
-everywhere (non-finite fitness or behaviour turns an outcome invalid with that reason).
+everywhere (non-finite fitness or behaviour, or a behaviour outside the descriptor's
+``bounds``, turns an outcome invalid with that reason).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any
 import attrs
 import numpy as np
 
+from .components import axis_labels, bounds_array
 from .config import Components, RunConfig
 from .errors import ConfigError
 from .executors import EvaluationJob
@@ -128,8 +130,9 @@ class Context:
 
         Returns:
             outcomes (n,), valid mask (n,) bool, and behaviours ``(n_valid, dim)`` float32
-            of the valid outcomes. Outcomes with a non-finite fitness or behaviour are
-            turned invalid with that reason.
+            of the valid outcomes. Outcomes with a non-finite fitness or behaviour, or a
+            behaviour outside the descriptor's ``bounds``, are turned invalid with that reason
+            (:func:`checked_behaviours`; clipped instead under ``out_of_bounds="clip"``).
         """
         space, descriptor = self.comps.search_space, self.comps.descriptor
         seed = self.config.duel_seed
@@ -158,16 +161,46 @@ class Context:
                     f"descriptor returned behaviours of shape {behaviours.shape}, expected "
                     f"{(len(idx), descriptor.dim)}"
                 )
-            finite = np.isfinite(behaviours).all(axis=1)
-            if not finite.all():
-                for i in idx[~finite]:
-                    outcomes[i] = Outcome.invalid("non-finite behaviour")
-                valid[idx[~finite]] = False
-                behaviours = behaviours[finite]
+            behaviours, reasons = checked_behaviours(descriptor, behaviours)
+            bad = np.array([r is not None for r in reasons], dtype=bool)
+            if bad.any():
+                for i, reason in zip(idx[bad], [r for r in reasons if r is not None],
+                                     strict=True):
+                    outcomes[i] = Outcome.invalid(reason)
+                valid[idx[bad]] = False
+                behaviours = behaviours[~bad]
         timings["describe"] = timings.get("describe", 0.0) + time.perf_counter() - t1
         # frames are transient: drop them so they are not kept alive by the caller
         outcomes = [attrs.evolve(o, frames=None) if o.frames is not None else o for o in outcomes]
         return outcomes, valid, behaviours
+
+
+def checked_behaviours(descriptor: Any, behaviours: np.ndarray
+                       ) -> tuple[np.ndarray, list[str | None]]:
+    """The behaviours ``(n, dim)`` float32 a descriptor made, checked: the same behaviours
+    (clipped into the bounds under ``out_of_bounds="clip"``, a copy) and, for each, why it
+    makes its duel invalid, None where it does not.
+
+    A non-finite number: ``"non-finite behaviour"``. Outside the descriptor's ``bounds``
+    (compared in float32, so a bound and a behaviour equal to it as float32 numbers agree):
+    ``"behaviour 1.7 outside [0, 1] in dimension 'mean mana'"`` (its first such dimension).
+    """
+    finite = np.isfinite(behaviours).all(axis=1)
+    reasons: list[str | None] = [None if ok else "non-finite behaviour" for ok in finite]
+    bounds = bounds_array(descriptor)
+    if bounds is None or not len(behaviours):
+        return behaviours, reasons
+    lo, hi = bounds[:, 0].astype(np.float32), bounds[:, 1].astype(np.float32)
+    if getattr(descriptor, "out_of_bounds", "invalid") == "clip":
+        return np.clip(behaviours, lo, hi).astype(np.float32), reasons
+    outside = ((behaviours < lo) | (behaviours > hi)) & finite[:, None]
+    if outside.any():
+        labels = axis_labels(descriptor)
+        for i in np.flatnonzero(outside.any(axis=1)):
+            d = int(np.argmax(outside[i]))
+            reasons[i] = (f"behaviour {float(behaviours[i, d]):.4g} outside "
+                          f"[{bounds[d, 0]:g}, {bounds[d, 1]:g}] in dimension {labels[d]!r}")
+    return behaviours, reasons
 
 
 def stored_features(features: Any) -> dict[str, Any]:

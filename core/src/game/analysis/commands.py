@@ -62,7 +62,7 @@ def _reporter(quiet: bool):
 
 
 #: the finest coverage grids the options allow: 10 000 x 10 000 PCA cells, and cells of side
-#: 1e-6 on a raw 2-D descriptor (finer cells would overflow the cell keys)
+#: 1e-6 on a 2-D descriptor's plane
 MAX_BINS = 10_000
 MIN_BIN_SIZE = 1e-6
 
@@ -77,7 +77,9 @@ def _grid_and_executor_options(command):
                      help="Cell side for 2-D descriptors (no PCA), on their plane min-max "
                           "normalised to [0, 1] as the reference does."),
         click.option("--raw-units", is_flag=True,
-                     help="Bin a 2-D descriptor's raw values (taken in [0, 1]) instead."),
+                     help="Bin a 2-D descriptor within its declared bounds instead (each "
+                          "axis's [low, high] as [0, 1], so --bin-size is a share of it); "
+                          "refused for a descriptor without bounds."),
         click.option("--executor", default="serial", show_default=True,
                      callback=known_executor),
         click.option("--workers", type=click.IntRange(min=1)),

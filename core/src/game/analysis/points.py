@@ -4,11 +4,12 @@ the points an analysis stores (table ``analysis_points``).
 A duel's behaviour is projected on the two first principal components of one PCA fitted over
 every tournament being compared (a seeded sample of at most :data:`.measures.PCA_SAMPLE`),
 then min-max scaled to [0, 1] (:func:`project`). A 2-D behaviour needs no PCA: its plane is
-min-max normalised over every tournament, as the reference does, or kept raw
-(``raw_units``). A per-side descriptor (``Descriptor.per_side``, e.g. hearthbreaker's
-``mana``) is placed per side on the side's own half of each duel's behaviour (its own PCA,
-or its raw 2-D plane): the stored points then hold a ``red`` and a ``blue`` point per duel
-instead of one ``both`` point.
+min-max normalised over every tournament, as the reference does, or (``raw_units``) placed
+within the descriptor's declared ``bounds``, each axis's ``[low, high]`` taken to [0, 1]
+(:func:`within_bounds`; refused for a descriptor without finite bounds). A per-side
+descriptor (``Descriptor.per_side``, e.g. hearthbreaker's ``mana``) is placed per side on
+the side's own half of each duel's behaviour (its own PCA, or its own 2-D plane): the stored
+points then hold a ``red`` and a ``blue`` point per duel instead of one ``both`` point.
 """
 
 from __future__ import annotations
@@ -18,11 +19,14 @@ from typing import Any
 import attrs
 import numpy as np
 
-from ..components import archive_dim, side_part
+from ..components import archive_dim, axis_labels, bounds_array, side_part
+from ..config import build
+from ..errors import ConfigError, PluginError
+from ..model import Side
 from ..store import RunStore
 from .measures import PCA_SAMPLE, Projection, minmax
 from .results import Sides
-from .tournament import AnalysisError, Tournament, behaviours
+from .tournament import AnalysisError, Tournament, behaviours, run_config
 
 POINTS_SCHEMA = """
 CREATE TABLE IF NOT EXISTS analysis_points (
@@ -51,8 +55,9 @@ class Plane:
 
     Attributes:
         points: for each tournament, its duels' points keyed as :func:`side_parts`, each
-            ``(R, B, 2)`` float64, in [0, 1] (a raw 2-D plane's raw values with
-            ``raw_units``), NaN where a duel is invalid or has no behaviour.
+            ``(R, B, 2)`` float64, in [0, 1] (with ``raw_units``, a 2-D plane's values
+            within the descriptor's bounds: :func:`within_bounds`), NaN where a duel is
+            invalid or has no behaviour.
         explained: the PCA's explained variance ratio for each side; None when the
             behaviours (or each side's half) are 2-D: no PCA.
     """
@@ -98,16 +103,50 @@ def project(stores_and_tournaments: list[tuple[RunStore, Tournament]], seed: int
     return [proj.scale(p) for p in out], proj
 
 
+def plane_bounds(descriptor: Any, part: slice = slice(None)) -> np.ndarray:
+    """``(2, 2)`` float64 ``[low, high]`` of each axis of a 2-D plane (the ``part`` of the
+    behaviour a side's archives hold) from the descriptor's ``bounds``.
+
+    Raises:
+        AnalysisError: the descriptor declares no bounds, or infinite ones on the plane
+            (``--raw-units`` has nothing to bin within).
+    """
+    bounds = bounds_array(descriptor)
+    mine = None if bounds is None else bounds[part]
+    if mine is None or not np.isfinite(mine).all():
+        what = "no bounds" if bounds is None else "infinite bounds"
+        raise AnalysisError(
+            f"--raw-units bins a 2-D descriptor within its declared bounds, but the run's "
+            f"descriptor declares {what}; leave --raw-units out (the plane is then min-max "
+            "normalised, the reference's)")
+    return mine
+
+
+def within_bounds(points: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """Points ``(..., 2)`` placed in [0, 1]² by a plane's ``bounds`` ``(2, 2)``: each axis's
+    ``[low, high]`` to [0, 1] (a value outside, e.g. of a run made before the descriptor
+    declared them, clipped to the nearer edge; NaN kept)."""
+    lo, hi = bounds[:, 0], bounds[:, 1]
+    return np.clip((np.asarray(points, dtype=np.float64) - lo) / (hi - lo), 0.0, 1.0)
+
+
 def duel_points(stores_and_tournaments: list[tuple[RunStore, Tournament]], descriptor: Any,
                 raw_units: bool = False) -> Plane:
     """Each tournament's 2-D duel points on one plane.
 
     One PCA is fitted over every given tournament (per side for a per-side descriptor). A 2-D
     plane is min-max normalised over every given tournament (per side likewise), as the
-    reference does, unless ``raw_units`` (its raw values).
+    reference does, unless ``raw_units``: its values within the descriptor's bounds
+    (:func:`within_bounds`, the same for every run, so coverage is at most 1 and comparable
+    between runs whatever their spread).
+
+    Raises:
+        AnalysisError: ``raw_units`` for a 2-D descriptor without finite bounds.
     """
 
     raw2d = archive_dim(descriptor) == 2
+    limits = ({key: plane_bounds(descriptor, part) for key, part in side_parts(descriptor).items()}
+              if raw2d and raw_units else {})
     runs: list[dict[str, np.ndarray]] = [{} for _ in stores_and_tournaments]
     explained: dict[str, tuple[float, ...]] = {}
     for key, part in side_parts(descriptor).items():
@@ -117,7 +156,10 @@ def duel_points(stores_and_tournaments: list[tuple[RunStore, Tournament]], descr
                 for rows, cols, x in behaviours(store, t, part=part):
                     pts[rows, cols] = x
                 runs[k][key] = pts
-            if not raw_units:
+            if raw_units:
+                for run in runs:
+                    run[key] = within_bounds(run[key], limits[key])
+            else:
                 scaled = minmax([run[key] for run in runs])
                 for run, pts in zip(runs, scaled, strict=True):
                     run[key] = pts
@@ -192,3 +234,23 @@ def tournament_points(store: RunStore, side: str = "red") -> StoredPoints:
     a = np.array(rows, dtype=np.float64)
     return StoredPoints(a[:, :2], a[:, 2], a[:, 3], a[:, 4].astype(np.int64),
                         a[:, 5].astype(np.int64))
+
+
+def run_descriptor(store: RunStore) -> Any:
+    """The run's descriptor, built and bound as the run built it (for its ``labels`` and
+    ``bounds``); None when this installation cannot build it (a plugin missing, a config it
+    refuses)."""
+    try:
+        return build(run_config(store)).descriptor
+    except (AnalysisError, ConfigError, PluginError):
+        return None
+
+
+def plane_labels(descriptor: Any, side: Side) -> tuple[str, str]:
+    """The axis names of ``side``'s 2-D plane: the descriptor's ``labels`` of the part its
+    archives hold (:func:`game.components.axis_labels`); ``descriptor 1``, ``descriptor 2``
+    without a descriptor."""
+    if descriptor is None:
+        return ("descriptor 1", "descriptor 2")
+    x, y = axis_labels(descriptor)[side_part(descriptor, side)][:2]
+    return (x, y)

@@ -100,10 +100,15 @@ class VisionDescriptor(Descriptor):
     outcomes are grouped into calls beyond float rounding (differences of ~1e-6 between
     batch compositions and thread counts, so a run is bitwise reproducible for the same
     ``batch_size``, ``descriptor.threads``, torch build and machine).
+
+    Bounds [-1, 1] in every dimension: each frame's embedding has unit norm, so none of its
+    numbers is larger than 1 in size; clipped, not invalid, outside them (only the rounding of
+    the normalisation can pass them).
     """
 
     metric = "cosine"
     needs: frozenset[str] = frozenset()
+    out_of_bounds = "clip"
 
     def __init__(self, encoder: Encoder, frames: int = 5):
         if frames < 1:
@@ -111,6 +116,7 @@ class VisionDescriptor(Descriptor):
         self.encoder = encoder
         self.n_frames = frames
         self.dim = frames * encoder.dim
+        self.bounds = ((-1.0, 1.0),) * self.dim
 
     def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
         """``(batch, frames * encoder.dim)`` float32 from ``(batch, frames, H, W, 3)`` uint8."""

@@ -128,12 +128,20 @@ class Mana(Descriptor):
     tournament duel). Costs are counted in tens of mana (:data:`MANA_SCALE`, the crystal cap),
     so every real deck's pair lies in [0, 1]², the plane ``game analyze --bin-size`` bins
     (0.1 = one mana); the euclidean archive is indifferent to the common scale.
+
+    Bounds [0, 1] in every dimension: the mean cost of the 30 costliest cards a deck of any
+    class may hold is at most 8.9 mana (of a pool whose costs are 0 to 20), and the standard
+    deviation of costs in [0, 20] at most 10; a deck that breaks the rules is an invalid
+    outcome, never described.
     """
 
     metric = "euclidean"
     needs = frozenset({"mana"})
     dim = 4
     per_side = True
+    bounds = ((0.0, 1.0),) * 4
+    labels = ("mean mana cost / 10 (Red)", "std of mana cost / 10 (Red)",
+              "mean mana cost / 10 (Blue)", "std of mana cost / 10 (Blue)")
 
     def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
         """``(batch, 4)`` float32: (mean, std) of Red's deck costs, then of Blue's, / 10."""

@@ -45,11 +45,16 @@ class Positions(FeaturesDescriptor):
     """All units' positions at the evaluator's probe steps, in map widths.
 
     The evaluator's ``unit_positions`` feature as it is (the core's ``features`` descriptor with
-    that one name).
+    that one name). Bounds [0, 1]: the battle keeps every unit on the map.
     """
 
     def __init__(self):
         super().__init__(names="unit_positions")
+
+    def bind(self, evaluator, renderer) -> None:
+        """Size ``dim`` to the evaluator's units and probes; bounds [0, 1] in each."""
+        super().bind(evaluator, renderer)
+        self.bounds = ((0.0, 1.0),) * self.dim
 
 
 #: ``descriptor.variant`` of ``handcrafted``: the reference's (default), or ours before it
@@ -62,12 +67,18 @@ class Handcrafted(Descriptor):
     ``variant="reference"``: ``[red mean health, time, blue mean health, time]``, cosine,
     ``per_side``. ``variant="ours"``: ``[mean remaining health of both sides, time]``,
     Euclidean, shared by both sides.
+
+    Bounds [0, 1] in every dimension: health is kept within [0, its maximum] by the battle,
+    and the end step is 1 to the number of steps.
     """
 
     metric = "cosine"
     needs = frozenset({"mean_health", "end_step"})
     dim = 4
     per_side = True
+    bounds = ((0.0, 1.0),) * 4
+    labels = ("mean health (Red)", "time to decision", "mean health (Blue)",
+              "time to decision")
 
     def __init__(self, variant: str = "reference"):
         if variant not in VARIANTS:
@@ -77,6 +88,8 @@ class Handcrafted(Descriptor):
         if variant == "ours":
             self.metric, self.dim, self.per_side = "euclidean", 2, False
             self.needs = frozenset({"remaining_health", "end_step"})
+            self.bounds = ((0.0, 1.0),) * 2
+            self.labels = ("remaining health", "time to decision")
         self.n_steps = 100
 
     def bind(self, evaluator, renderer) -> None:

@@ -21,10 +21,13 @@ hopping and rocking gaits from crawling ones. Time spent ahead is left out: it i
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 from game import Descriptor, FeaturesDescriptor
+
+from .physics import ARENA, ESCAPE, RADIUS, STEPS, TIMESTEP
 
 #: divisors of velocity (voxels/s), height (voxels) and bounce (voxels)
 SCALES = {"velocity": 1.0, "height": 2.0, "bounce": 0.2}
@@ -41,12 +44,39 @@ class Positions(FeaturesDescriptor):
         super().__init__(names="voxel_positions")
 
 
+def handcrafted_bounds(arena: float, steps: int) -> tuple[tuple[float, float], ...]:
+    """The (low, high) of each of ``handcrafted``'s 6 numbers, from the arena a valid duel
+    stays in (a point mass beyond it is a blow-up, an invalid outcome): every point mass is
+    within ``arena / 2 + ESCAPE`` of the centre and above ``-RADIUS - ESCAPE`` at every step,
+    so a centre of mass moves at most twice that half-width over the duel, and sits no lower;
+    height has no upper bound the duel checks at every step, nor bounce."""
+    half = arena / 2 + ESCAPE
+    speed = 2 * half / (steps * TIMESTEP) / SCALES["velocity"]
+    floor = (-RADIUS - ESCAPE) / SCALES["height"]
+    one = ((-speed, speed), (floor, math.inf), (0.0, math.inf))
+    return one + one
+
+
 class Handcrafted(Descriptor):
-    """Each robot's velocity toward the centre, mean height and bounce, scaled."""
+    """Each robot's velocity toward the centre, mean height and bounce, scaled.
+
+    Bounds from the arena (:func:`handcrafted_bounds`, sized to the evaluator's arena and
+    steps in :meth:`bind`); clipped, not invalid, outside them: only the rounding of a centre
+    of mass can pass them.
+    """
 
     metric = "euclidean"
     needs = frozenset(SCALES)
     dim = 6
+    bounds = handcrafted_bounds(ARENA, STEPS)
+    labels = ("velocity (Red)", "height (Red)", "bounce (Red)", "velocity (Blue)",
+              "height (Blue)", "bounce (Blue)")
+    out_of_bounds = "clip"
+
+    def bind(self, evaluator, renderer) -> None:
+        """Size the bounds to the evaluator's arena and number of steps."""
+        params = evaluator.params
+        self.bounds = handcrafted_bounds(float(params.arena), int(params.steps))
 
     def describe(self, outcomes: Sequence, frames: np.ndarray | None) -> np.ndarray:
         """``(batch, 6)`` float32: (velocity, height, bounce) of Red, then of Blue."""

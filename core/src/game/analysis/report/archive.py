@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...model import BLUE, RED
+from ..points import plane_labels, run_descriptor
 from .context import ReportContext
 from .page import Section, esc, img, note
 from .plots import cmap, figure, save
@@ -40,6 +41,7 @@ def _content(ctx: ReportContext) -> str:
     lo, hi = np.nanmin(every, axis=0), np.nanmax(every, axis=0)
     hi = np.where(hi > lo, hi, lo + 1.0)
     sides = [s for s in (RED, BLUE) if s in last]
+    descriptor = run_descriptor(store)  # its labels name the axes
     fig = figure(4.8 * len(sides), 4.2)
     axes = np.atleast_1d(fig.subplots(1, len(sides)))
     texts = []
@@ -58,7 +60,8 @@ def _content(ctx: ReportContext) -> str:
                        cmap=cmap(side))
         fig.colorbar(im, ax=ax, label="best fitness in bin")
         filled = int(np.isfinite(grid).sum())
-        ax.set(xlabel="descriptor 1", ylabel="descriptor 2",
+        xlabel, ylabel = plane_labels(descriptor, side)
+        ax.set(xlabel=xlabel, ylabel=ylabel,
                title=f"generation {g} ({side}): {len(elites)} elites")
         texts.append(f"generation {esc(g)} ({side}): {len(elites)} elites of "
                      f"{len({e.task for e in elites})} tasks fill {filled} of "

@@ -6,7 +6,14 @@ from __future__ import annotations
 import numpy as np
 
 from ...model import BLUE, RED
-from ..points import tournament_points
+from ..points import (
+    by_side,
+    plane_bounds,
+    plane_labels,
+    run_descriptor,
+    side_parts,
+    tournament_points,
+)
 from ..results import Analysis
 from ..tournament import AnalysisError
 from .context import ReportContext
@@ -31,17 +38,34 @@ def _content(ctx: ReportContext, analysis: Analysis) -> str:
     if not len(xy):
         return note("No valid duel with a behaviour in the tournament.")
     pca = analysis.pca
+    # each side's axis names, and (a plane within the descriptor's bounds) the bounds its
+    # points are drawn back in
+    labels: dict[str, tuple[str, str]] = {}
+    bounds: dict[str, np.ndarray] = {}
     if pca is not None:
         ratio = [*pca.ratio, np.nan, np.nan]
-        labels = [f"PC{i + 1} ({100 * ratio[i]:.0f}% of variance)" for i in range(2)]
+        names = [f"PC{i + 1} ({100 * ratio[i]:.0f}% of variance)" for i in range(2)]
+        labels = {RED: (names[0], names[1]), BLUE: (names[0], names[1])}
         what = ("the 2-D PCA of the behaviours of every duel of the intergenerational "
                 f"tournament (the two components explain {100 * ratio[0]:.0f}% and "
                 f"{100 * ratio[1]:.0f}% of the variance), min&ndash;max scaled to [0, 1]")
     else:
-        labels = ["descriptor 1", "descriptor 2"]
-        what = (("the raw 2-D descriptor" if analysis.grid.raw_units else
-                 "the 2-D descriptor, min&ndash;max normalised to [0, 1],")
-                + " of every duel of the intergenerational tournament")
+        descriptor = run_descriptor(ctx.store)
+        labels = {side: plane_labels(descriptor, side) for side in (RED, BLUE)}
+        if analysis.grid.plane == "raw" and descriptor is not None:
+            try:
+                parts = by_side(side_parts(descriptor))
+                bounds = {side: plane_bounds(descriptor, parts.of(side)) for side in (RED, BLUE)}
+            except AnalysisError:  # the descriptor no longer declares bounds: as stored
+                bounds = {}
+        if analysis.grid.plane == "raw":
+            what = ("the 2-D descriptor within its declared bounds"
+                    + ("" if bounds else ", scaled to [0, 1],"))
+        elif analysis.grid.raw_units:  # an analysis older than min-max planes: raw values
+            what = "the raw 2-D descriptor"
+        else:
+            what = "the 2-D descriptor, min&ndash;max normalised to [0, 1],"
+        what += " of every duel of the intergenerational tournament"
     per_side = analysis.per_side
     if per_side:
         what += (", each side on its own half of the behaviour (a per-side descriptor"
@@ -52,12 +76,15 @@ def _content(ctx: ReportContext, analysis: Analysis) -> str:
     for ax, side in zip(axes, (RED, BLUE), strict=True):
         points = side_points[side]
         xy = points.xy
+        if side in bounds:  # drawn in the descriptor's own units
+            lo, hi = bounds[side][:, 0], bounds[side][:, 1]
+            xy = lo + xy * (hi - lo)
         fitness = points.fitness(side)
         order = np.argsort(fitness, kind="stable")  # best on top
         sc = ax.scatter(xy[order, 0], xy[order, 1], c=fitness[order], s=size, cmap=cmap(side),
                         edgecolors="none", alpha=0.85)
         fig.colorbar(sc, ax=ax, label=f"{side.capitalize()}'s fitness")
-        ax.set(xlabel=labels[0], ylabel=labels[1],
+        ax.set(xlabel=labels[side][0], ylabel=labels[side][1],
                title=f"coloured by {side.capitalize()}'s fitness")
         ax.set_aspect("equal" if pca else "auto")
     name = save(fig, ctx.written, "pca.png")
