@@ -6,6 +6,7 @@ first field, declared in [0, 5] x [0, 5] with the labels "red share", "blue shar
 """
 
 import json
+import sqlite3
 
 import numpy as np
 import pytest
@@ -129,6 +130,13 @@ def test_raw_units_is_refused_in_one_line_for_a_descriptor_without_bounds(tmp_pa
         "Error: --raw-units bins a 2-D descriptor within its declared bounds, but the run's "
         "descriptor declares no bounds; leave --raw-units out (the plane is then min-max "
         "normalised, the reference's)"]
+    # refused before the tournament was played: no duel of the analysis was stored
+    conn = sqlite3.connect(tmp_path / "run" / "run.sqlite")
+    tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+    played = (conn.execute("SELECT COUNT(*) FROM analysis_duels").fetchone()[0]
+              if "analysis_duels" in tables else 0)
+    conn.close()
+    assert played == 0
     # the default, the min-max plane, needs none
     assert CliRunner().invoke(cli, ["analyze", str(tmp_path / "run"), "--quiet"]).exit_code == 0
 

@@ -24,7 +24,7 @@ from ..plugins import registry
 from ..store import RunStore
 from .elo import rate
 from .measures import check_grid, complexity, side_measures, sizes
-from .points import duel_points, store_points
+from .points import duel_points, raw_limits, store_points
 from .results import Analysis, Grid, PcaVariance, Sides
 from .robustness import check_robustness_seed, seed_robustness
 from .tournament import AnalysisError, play, run_config, scores
@@ -44,7 +44,8 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
         bins: PCA grid resolution (cells per axis).
         bin_size: cell side for 2-D descriptors (no PCA), on their plane min-max normalised
             to [0, 1] (the reference's).
-        raw_units: bin a 2-D descriptor's raw values instead (taken in [0, 1]).
+        raw_units: bin a 2-D descriptor's raw values instead, within its declared bounds
+            (refused, before any duel is played, when it declares none).
         robustness_seed: also replay the tournament with this duel seed and report the
             change (mean and mean absolute fitness change, Spearman of the Elo ratings); not
             negative, not the run's own duel seed (:class:`AnalysisError`).
@@ -60,6 +61,8 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     if robustness_seed is not None:
         check_robustness_seed(robustness_seed, config.duel_seed)
     domain = registry().get("domains", config.plugin)
+    descriptor = build(config).descriptor
+    raw_limits(descriptor, raw_units)  # a --raw-units it cannot honour is refused first
     timings: dict[str, float] = {}
 
     t0 = time.perf_counter()
@@ -72,7 +75,6 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     timings["elo"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    descriptor = build(config).descriptor
     plane = duel_points([(store, t)], descriptor, raw_units)
     grid = Grid.of(plane.pca, bins, bin_size, raw_units)
     timings["projection"] = time.perf_counter() - t0

@@ -122,6 +122,15 @@ def plane_bounds(descriptor: Any, part: slice = slice(None)) -> np.ndarray:
     return mine
 
 
+def raw_limits(descriptor: Any, raw_units: bool) -> dict[str, np.ndarray]:
+    """The bounds ``(2, 2)`` of each analysed part's plane (:func:`side_parts`) when a 2-D
+    descriptor is binned in its raw units; empty otherwise. Raises :class:`AnalysisError`
+    as :func:`plane_bounds` (call it before playing anything, so the refusal comes first)."""
+    if not raw_units or archive_dim(descriptor) != 2:
+        return {}
+    return {key: plane_bounds(descriptor, part) for key, part in side_parts(descriptor).items()}
+
+
 def within_bounds(points: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     """Points ``(..., 2)`` placed in [0, 1]² by a plane's ``bounds`` ``(2, 2)``: each axis's
     ``[low, high]`` to [0, 1] (a value outside, e.g. of a run made before the descriptor
@@ -145,8 +154,7 @@ def duel_points(stores_and_tournaments: list[tuple[RunStore, Tournament]], descr
     """
 
     raw2d = archive_dim(descriptor) == 2
-    limits = ({key: plane_bounds(descriptor, part) for key, part in side_parts(descriptor).items()}
-              if raw2d and raw_units else {})
+    limits = raw_limits(descriptor, raw_units)
     runs: list[dict[str, np.ndarray]] = [{} for _ in stores_and_tournaments]
     explained: dict[str, tuple[float, ...]] = {}
     for key, part in side_parts(descriptor).items():
