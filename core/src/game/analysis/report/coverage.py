@@ -26,8 +26,8 @@ def coverage_section(ctx: ReportContext) -> Section:
     grid = analysis.grid
     if grid.bins is None:
         # an analysis without a plane is older than min-max binning: it binned raw values
-        plane = ("raw 2-D descriptor" if grid.raw_units else
-                 "2-D descriptor's plane, min&ndash;max normalised")
+        plane = ("2-D descriptor's raw values, each axis's declared bounds scaled to [0, 1]"
+                 if grid.raw_units else "2-D descriptor's plane, min&ndash;max normalised")
         where = (f"square cells of side {num(grid.bin_size, '{:g}')} on the {plane} "
                  "(it is 2-D, so no PCA is needed)")
     else:
