@@ -36,6 +36,7 @@ nav:
       - Hearthbreaker: domains/hearthbreaker.md
       - Hearthbreaker cards: domains/hearthbreaker-cards.md
       - Vision embeddings (game-clip): domains/clip.md
+      - Blotto (the example): domains/blotto.md
   - Reference:
       - reference/index.md
       - Hooks: reference/hooks.md
