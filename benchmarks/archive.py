@@ -1,6 +1,7 @@
 """Benchmark: GrowingArchive inserts against a baseline that recomputes all pairwise distances.
 
     python benchmarks/archive.py [--quick]
+    python benchmarks/archive.py --cvt [--quick]   # CVT, euclidean, beside pyribs (issue #16)
 
 For n_cell in (25, 100, 1000) and dim in (2, 2560), cosine, float32, one task: fill the archive
 with random behaviours (untimed), then time inserts of further random behaviours (Gaussian, so
@@ -15,6 +16,15 @@ filled state; the ratio compares them on the same inserts (the first ``base n`` 
 product no insert can avoid (b against all centroids, float32 matrix-vector, memory-bound at
 n_cell 1000 x dim 2560 = 10 MB). Times are medians of repeats, on one BLAS thread (the targets,
 for dim 2560, are per core).
+
+``--cvt``: the CVT archive (``cvt``, its uniform K-means centroids) with 1,000 cells at dim 2560
+under euclidean, side by side in this process on the same centroids and the same uniform
+behaviours of [0, 1)^dim, batches of 64: ours (nearest centroid through BLAS, the few rows within
+the expansion's rounding bound recomputed from the differences), today's formula (every distance
+from the differences, the archive as it was before issue #16) and pyribs' ``CVTArchive`` (its
+default scipy k-d tree, and brute force), if ``ribs`` is installed (skipped with a note otherwise).
+``agree`` compares the cells chosen with today's formula's, row by row; ``cand`` is the median
+number of centroids recomputed exactly per insert.
 """
 
 from __future__ import annotations
@@ -34,10 +44,24 @@ import numpy as np  # noqa: E402
 from threadpoolctl import threadpool_limits  # noqa: E402
 
 try:
-    from game.archives import IMPROVED, NEW_CELL, REJECTED, GrowingArchive, distances
+    from game.archives import (
+        IMPROVED,
+        NEW_CELL,
+        REJECTED,
+        CVTArchive,
+        GrowingArchive,
+        distances,
+    )
 except ImportError:  # running from a checkout without game-core installed
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "core" / "src"))
-    from game.archives import IMPROVED, NEW_CELL, REJECTED, GrowingArchive, distances
+    from game.archives import (
+        IMPROVED,
+        NEW_CELL,
+        REJECTED,
+        CVTArchive,
+        GrowingArchive,
+        distances,
+    )
 
 METRIC = "cosine"
 BATCH = 64
@@ -173,11 +197,114 @@ def target(row) -> str:
     return "met" if ok else "MISSED"
 
 
+def _todays_nearest(archive: CVTArchive) -> None:
+    """Make ``archive`` find the nearest centroid as before issue #16: all distances, argmin."""
+    rd = archive._dist
+
+    def nearest(Y, v, y_sq):
+        r = rd(Y, v)
+        c = int(r.argmin())
+        return c, r[c]
+
+    rd.nearest = nearest
+
+
+def run_cvt(n_cell: int, dim: int, n: int, repeats: int, seed: int = 0) -> int:
+    """Ours, today's formula and pyribs on the same CVT inserts; prints one line each."""
+    try:
+        from ribs.archives import CVTArchive as RibsCVT
+    except ImportError:
+        RibsCVT = None
+    t0 = time.perf_counter()
+    ours = CVTArchive(n_task=1, n_cell=n_cell, dim=dim, metric="euclidean", fitness="so",
+                      seed=seed)
+    print(f"cvt, euclidean, n_cell {n_cell}, dim {dim}: centroids in "
+          f"{time.perf_counter() - t0:.1f} s; {n} inserts in batches of {BATCH}, "
+          f"median of {repeats}")
+    today = CVTArchive(n_task=1, n_cell=n_cell, dim=dim, metric="euclidean", fitness="so",
+                       seed=seed)
+    _todays_nearest(today)
+    cent = ours.centroids()
+    rng = np.random.default_rng(seed + 1)
+    beh = rng.random((n, dim), dtype=np.float32)
+    fit = rng.random(n)
+    sid = np.arange(n, dtype=np.int64)
+    zeros, ones = np.zeros(n, np.int64), np.ones(n)
+    s0 = ours.state()
+
+    def timed(add, reset) -> float:
+        times = []
+        for _ in range(repeats):
+            reset()
+            t1 = time.perf_counter()
+            for i in range(0, n, BATCH):
+                add(slice(i, min(i + BATCH, n)))
+            times.append(time.perf_counter() - t1)
+        return statistics.median(times) / n
+
+    def add_ours(a):
+        def go(sl):
+            a.add(zeros[sl], sid[sl], fit[sl], ones[sl], beh[sl])
+        return go
+
+    rows = []
+    for name, a in (("ours", ours), ("today's formula", today)):
+        cand = []
+        rd = a._dist
+        inner = rd.nearest
+
+        def counting(Y, v, y_sq, inner=inner, rd=rd, cand=cand):
+            out = inner(Y, v, y_sq)
+            cand.append(rd.candidates)
+            return out
+
+        rd.nearest = counting
+        a.load_state(s0)
+        a.add(zeros, sid, fit, ones, beh)
+        cells = a.elites().cell.tolist()
+        rd.nearest = inner
+        rows.append((name, timed(add_ours(a), lambda a=a: a.load_state(s0)), cells,
+                     f"{statistics.median(cand):.0f}" if a is ours else "all"))
+    ribs_rows = []
+    if RibsCVT is None:
+        print("  pyribs: skipped (ribs is not installed: pip install ribs)")
+    else:
+        for nn in ("scipy_kd_tree", "brute_force"):
+            def fresh(nn=nn):
+                return RibsCVT(solution_dim=1, centroids=cent, ranges=[(0.0, 1.0)] * dim,
+                               nearest_neighbors=nn, dtype=np.float32)
+            r = fresh()
+            r.add(np.zeros((n, 1)), fit, beh)
+            ribs_cells = sorted(r.data("index").tolist())
+
+            def go(sl, r=r):
+                r.add(np.zeros((sl.stop - sl.start, 1)), fit[sl], beh[sl])
+            ribs_rows.append((f"pyribs {nn}", timed(go, r.clear), ribs_cells))
+    ref = rows[1][2]
+    print(f"  {'':<22} {'ms/insert':>9} {'inserts/s':>9} {'cand':>5} {'agree':>5}")
+    for name, t, cells, c in rows:
+        print(f"  {name:<22} {t * 1e3:>9.3f} {1 / t:>9.0f} {c:>5} "
+              f"{'yes' if cells == ref else 'NO':>5}")
+    for name, t, cells in ribs_rows:
+        print(f"  {name:<22} {t * 1e3:>9.3f} {1 / t:>9.0f} {'-':>5} "
+              f"{'yes' if cells == sorted(ref) else 'NO':>5}")
+    if ribs_rows:
+        best = min(t for _, t, _ in ribs_rows)
+        print(f"  ours vs pyribs (its faster mode): {best / rows[0][1]:.2f}x; vs today's "
+              f"formula: {rows[1][1] / rows[0][1]:.2f}x (target: >= 2x pyribs)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="fewer inserts and repeats (~20 s)")
+    parser.add_argument("--cvt", action="store_true",
+                        help="the CVT archive under euclidean beside pyribs (issue #16)")
     args = parser.parse_args(argv)
     q = args.quick
+    if args.cvt:
+        with threadpool_limits(1):
+            return run_cvt(1000, 2560, 640 if q else 1920, 3 if q else 7)
     # (n_cell, dim): (timed fast inserts, timed baseline inserts)
     plan = {
         (25, 2): (2000, 300), (100, 2): (2000, 100), (1000, 2): (2000, 10 if q else 20),

@@ -17,6 +17,7 @@ from game.archives import (
     SingleArchive,
     distances,
 )
+from game.archives.base import RowDistance, row_sq_norms
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -737,3 +738,78 @@ def test_resume_just_before_each_hole_repair_of_a_long_run(metric, n_cell):
         got = np.concatenate([head, at_cut, add_rows(resumed, rows, cut + 1)])
         np.testing.assert_array_equal(got, expected)
         assert_same_elites(whole, resumed)
+
+
+# ------------------------------------------------- euclidean nearest centroid (issue #16)
+# v and two centroids far from the origin, 0.0140 and 0.0100 from v: the |a|² + |b|² - 2ab
+# expansion loses them: all float32, both 0 (a naive argmin takes the wrong one, 0); with the
+# norms in float64 and the dot product in float32 (what the archives compute), centroid 0 is
+# strictly nearer, by 0.065 in squared distance, more than both squared distances
+NEAR_V = np.array([1000.0, 1000.0], np.float32)
+NEAR_C = np.array([[1000.014, 1000.0], [1000.0, 1000.01]], np.float32)
+
+
+def test_near_tie_defeats_a_naive_expansion():
+    C, v = NEAR_C, NEAR_V
+    naive = (C * C).sum(axis=1) + v @ v - 2 * (C @ v)
+    assert naive.tolist() == [0.0, 0.0]
+    C64 = C.astype(np.float64)
+    q = (C64 * C64).sum(axis=1) + float(v.astype(np.float64) @ v) - 2 * (C @ v)
+    assert q[0] < q[1] - 0.06  # the expansion's pick is wrong, far beyond the true gap
+    assert distances("euclidean", v[None], C)[0].tolist() == pytest.approx([0.014, 0.010],
+                                                                           rel=2e-3)
+
+
+def test_cvt_nearest_centroid_on_a_near_tie_is_the_precise_one():
+    a = make("cvt-data", n_cell=2, fit_size=2)
+    a.add([0, 0], [0, 1], [0.0, 0.0], [1.0, 1.0], NEAR_C)  # the centroids are these two rows
+    cent = a.centroids()
+    right = int(np.flatnonzero((cent == NEAR_C[1]).all(axis=1))[0])
+    assert a.add([0], [7], [1.0], [1.0], NEAR_V[None]).tolist() == [IMPROVED]
+    el = a.elites()
+    assert el.solution_id[el.cell == right].tolist() == [7]
+
+
+def test_growing_nearest_centroid_on_a_near_tie_is_the_precise_one():
+    a = make("growing", n_cell=2)
+    a.add([0, 0], [0, 1], [0.0, 0.0], [1.0, 1.0], NEAR_C)
+    # d = 0.0100 < dmin = |C0 - C1| = 0.0172: no growth, v improves its nearest cell (1)
+    assert a.add([0], [7], [1.0], [1.0], NEAR_V[None]).tolist() == [IMPROVED]
+    assert a.elites().solution_id.tolist() == [0, 7]
+    precise = distances("euclidean", NEAR_V[None], NEAR_C)[0, 1]
+    assert a.state()["elite_centroid_distance"][0, 1] == precise  # the stored value: precise
+
+
+@pytest.mark.parametrize("kind", ["growing", "cvt-data"])
+def test_exact_euclidean_tie_goes_to_the_lowest_index(kind):
+    C = np.array([[1000.0, 1000.01], [1000.01, 1000.0]], np.float32)
+    d = distances("euclidean", NEAR_V[None], C)[0]
+    assert d[0] == d[1]  # a tie in the precise formula
+    a = make(kind, n_cell=2, **({"fit_size": 2} if kind == "cvt-data" else {}))
+    a.add([0, 0], [0, 1], [0.0, 0.0], [1.0, 1.0], C)
+    assert a.add([0], [7], [1.0], [1.0], NEAR_V[None]).tolist() == [IMPROVED]
+    el = a.elites()
+    assert el.cell[el.solution_id == 7].tolist() == [0]
+
+
+@settings(PROPS, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    dim=st.sampled_from([1, 2, 3, 17, 300]),
+    n=st.integers(1, 40),
+    offset=st.sampled_from([0.0, 1.0, 1e3, 1e6]),
+    spread=st.sampled_from([1e-6, 1e-3, 1.0]),
+    seed=st.integers(0, 2**31),
+)
+def test_nearest_is_exactly_argmin_and_min_of_the_precise_distances(dim, n, offset, spread,
+                                                                     seed):
+    rng = np.random.default_rng(seed)
+    v = (offset + rng.standard_normal(dim)).astype(np.float32)
+    # rows near v, some duplicated (exact ties) and some mirrored through v (near ties)
+    Y = (v + spread * rng.standard_normal((n, dim))).astype(np.float32)
+    Y[rng.integers(n, size=n // 3)] = Y[0]
+    Y[n // 2:] = np.where(rng.random((n - n // 2, 1)) < 0.5, 2 * v - Y[: n - n // 2],
+                          Y[n // 2:])
+    rd = RowDistance("euclidean", n, dim)
+    r = distances("euclidean", v[None], Y)[0]
+    c, d = rd.nearest(Y, v, row_sq_norms(Y))
+    assert (c, d) == (int(r.argmin()), r[r.argmin()])

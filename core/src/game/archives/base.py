@@ -13,7 +13,11 @@ the analysis use):
 - ``"euclidean"``: ``sqrt(sum((a - b) ** 2))`` computed from the differences (not the
   ``|a|² + |b|² - 2ab`` expansion, which loses all precision for close points far from the
   origin). It is exactly symmetric and each entry depends only on its two vectors. It costs
-  O(n·m·dim) elementwise work: meant for low-dimensional hand-made descriptors.
+  O(n·m·dim) elementwise work. The archives' nearest-centroid search
+  (:meth:`RowDistance.nearest`) gets exactly the same answer through BLAS: it ranks the rows by
+  the ``|a|² + |b|² - 2ab`` expansion, with a rigorous bound on how far that can be from this
+  formula's value, and recomputes with this formula only the rows within the bound of the
+  minimum; so the nearest row, its distance and every tie are those of this formula.
 
 Fitness rules (``fitness=``), deciding whether a newcomer replaces a cell's elite:
 
@@ -118,12 +122,50 @@ def distances(metric: str, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
+def row_sq_norms(x: np.ndarray) -> np.ndarray:
+    """Squared norms of the rows of ``x`` (n, dim) float32, as float64 (n,): each square is exact
+    in float64 and the sum is within ``dim * 2**-53`` relative (what :meth:`RowDistance.nearest`
+    expects for its ``y_sq``)."""
+    x64 = np.asarray(x, dtype=np.float64)
+    return np.einsum("ij,ij->i", x64, x64)
+
+
+def expansion_bound(dim: int) -> tuple[float, float]:
+    """``(rel, abs)`` such that ``|q - D²| <= rel * (|y|² + |v|²) + abs`` for the expansion
+    ``q = |y|² + |v|² - 2 fl32(y·v)`` (norms in float64) and the euclidean distance ``D`` that
+    :func:`distances` computes from the differences, for any float32 ``y``, ``v`` of length
+    ``dim`` with ``|y|² + |v|² < 2**100``.
+
+    Proof, with ``u = 2**-24`` and ``g(k) = k u / (1 - k u)``:
+
+    - the float32 dot product, in any summation order (BLAS blocking, FMA or not), is within
+      ``g(dim) Σ|y_i v_i| <= g(dim) |y||v| <= g(dim) (|y|² + |v|²) / 2`` of ``y·v``, so
+      ``2 fl32(y·v)`` is within ``g(dim) (|y|² + |v|²)``;
+    - today's formula rounds each difference and each square (``(1 + u)²``), sums in any order
+      (``g(dim)`` relative, all terms >= 0), rounds the square root (``(1 + u)²`` on ``D²``):
+      ``|D² - |y - v|²| <= g(dim + 4) |y - v|² <= g(dim + 4) · 2 (|y|² + |v|²)``;
+    - the float64 norms and the float64 combination add ``< 8 dim 2**-53`` relative;
+    - underflow (gradual or flushed to zero, in either computation) adds at most
+      ``2^-126`` per term and per operand: ``(2 dim + 2) 2**-126`` absolute and ``2**-126``
+      relative; ``|y|² + |v|² < 2**100`` keeps every square and product finite.
+
+    Sum: ``(3 dim + 8) u (1 + 1e-3) + 8 dim 2**-53 + 2**-126`` for ``dim < 2**20``; ``rel``
+    rounds it up to ``(3 dim + 32) u · 1.1 + 2**-40``, so float64 rounding of the comparisons
+    that use the bound is covered as well.
+    """
+    return (3 * dim + 32) * 2.0**-24 * 1.1 + 2.0**-40, (dim + 1) * 2.0**-122
+
+
+_EXPANSION_LIMIT = 2.0**100  # |y|² + |v|² beyond this: no bound (products may overflow), exact
+
+
 class RowDistance:
     """Distance from one vector to the rows of a matrix, into preallocated buffers (hot path).
 
     For cosine, ``Y`` holds unit rows and ``v`` is the unit vector; for euclidean both are raw.
     Bit for bit the same as :func:`distances` for euclidean; for cosine the same up to BLAS
-    kernel rounding (matrix-vector here, matrix-matrix there).
+    kernel rounding (matrix-vector here, matrix-matrix there). :meth:`nearest` gives the argmin
+    and the minimum of that result without computing every euclidean entry from differences.
     """
 
     def __init__(self, metric: str, n: int, dim: int):
@@ -131,6 +173,50 @@ class RowDistance:
         self.out = np.empty(max(n, 1), dtype=_F32)
         self.scratch: np.ndarray = (np.empty((0, dim), dtype=_F32) if self.cosine  # unused
                                     else np.empty((max(n, 1), dim), dtype=_F32))
+        self.rel, self.abs = expansion_bound(dim)
+        self.q = np.empty(max(n, 1), dtype=np.float64)
+        self.candidates = 0  # rows recomputed exactly by the last nearest() (for tests, benchmark)
+
+    def nearest(self, Y: np.ndarray, v: np.ndarray, y_sq: np.ndarray) -> tuple[int, float]:
+        """``(c, d)``: ``c = int(r.argmin())`` (lowest index on ties) and ``d = r[c]`` (float32)
+        for ``r = self(Y, v)``, exactly, with ``y_sq`` the :func:`row_sq_norms` of ``Y``.
+
+        Euclidean: one float32 matrix-vector product ranks the rows by the expansion
+        ``q = |y|² + |v|² - 2 y·v``; with ``E`` the :func:`expansion_bound` of each row, only rows
+        with ``q - E <= min(q + E)`` can hold the minimum of ``r`` (a row at the minimum has
+        ``q - E <= D² <= D_j² <= q_j + E_j`` for every j), and only those are computed from the
+        differences.
+        """
+        k = Y.shape[0]
+        if self.cosine or k == 0:
+            r = self(Y, v)
+            c = int(r.argmin()) if k else 0
+            self.candidates = k
+            return c, r[c]
+        v64 = v.astype(np.float64)
+        s = float(v64 @ v64)
+        q = self.q[:k]
+        g = self.out[:k]
+        np.dot(Y, v, out=g)  # float32 BLAS: the only O(k·dim) work
+        np.add(y_sq, s, out=q)  # |y|² + |v|², then E, then q ± E
+        if not q.max() + 0.0 < _EXPANSION_LIMIT:
+            r = self(Y, v)
+            c = int(r.argmin())
+            self.candidates = k
+            return c, r[c]
+        err = q * self.rel
+        err += self.abs
+        q -= 2.0 * g
+        ceiling = (q + err).min()
+        q -= err
+        idx = np.flatnonzero(q <= ceiling)
+        self.candidates = int(idx.size)
+        diff = Y[idx]
+        np.subtract(diff, v, out=diff)  # today's formula, row by row: bit for bit __call__
+        np.multiply(diff, diff, out=diff)
+        exact = np.sqrt(diff.sum(axis=1))
+        a = int(exact.argmin())  # idx ascending: the lowest index among equal minima
+        return int(idx[a]), exact[a]
 
     def __call__(self, Y: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Distances from ``v`` to the ``len(Y)`` rows of ``Y``; a view of the internal buffer."""

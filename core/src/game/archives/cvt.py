@@ -51,6 +51,7 @@ from .base import (
     Archive,
     RowDistance,
     is_better,
+    row_sq_norms,
     unit_rows,
 )
 
@@ -95,10 +96,12 @@ class CVTArchive(Archive):
         self._bbeh = np.zeros((F, D), dtype=_F32)
         self._bcount = np.zeros((), dtype=np.int64)
         self._dist = RowDistance(self.metric, N, D)
+        self._csq = np.zeros(N, dtype=np.float64)  # squared norms of the centroids (a cache)
         if mode == "uniform":
             self._cent[:] = uniform_centroids(self.seed, N, D, self._cosine, self.n_init)
             self._n_cent[()] = N
             self._fitted[()] = True
+            self._after_load()
 
     @property
     def fitted(self) -> bool:
@@ -157,6 +160,7 @@ class CVTArchive(Archive):
         self._cent[:k] = cent
         self._n_cent[()] = k
         self._fitted[()] = True
+        self._after_load()
         status = np.empty(n, dtype=np.int8)
         for i in range(n):
             status[i] = self._insert(
@@ -166,8 +170,8 @@ class CVTArchive(Archive):
         return status
 
     def _insert(self, t: int, sid: int, f: float, sz: float, x, u) -> int:
-        r = self._dist(self._cent[: int(self._n_cent)], u)
-        c = int(r.argmin())
+        k = int(self._n_cent)
+        c = self._dist.nearest(self._cent[:k], u, self._csq[:k])[0]  # = argmin of all distances
         if self._occupied[t, c]:
             if not is_better(self.fitness, f, sz, self._efit[t, c], self._esize[t, c]):
                 return REJECTED
@@ -205,6 +209,12 @@ class CVTArchive(Archive):
             }
         )
         return out
+
+
+    def _after_load(self) -> None:
+        # the centroids' squared norms (euclidean nearest-centroid search) are a cache
+        if not self._cosine:
+            self._csq[:] = row_sq_norms(self._cent)
 
 
 class DataCVTArchive(CVTArchive):

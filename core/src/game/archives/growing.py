@@ -40,7 +40,9 @@ dim) of recomputing all pairs: per task we keep the pairwise centroid distances 
 diagonal and for empty cells), each row's minimum and (lowest-index) argmin, the closest pair and
 ``dmin``, and each elite's distance to its own centroid. An insert into a full task computes the
 distances from ``b`` to all centroids once (one matrix-vector product; it is also the new row of
-the pair matrix if ``b`` becomes a centroid). Growth adds the distances from ``b`` to the elites
+the pair matrix if ``b`` becomes a centroid; under euclidean, :meth:`RowDistance.nearest` finds the
+nearest centroid and its distance first, exactly, and the whole row is computed from the
+differences only when ``b`` grows the archive). Growth adds the distances from ``b`` to the elites
 that are not their cell's backup (a backup sits on its centroid and can never be stolen; the
 others are kept packed in a per-task pool, so this is one matrix-vector product over contiguous
 rows, no gather), and a rescan of the rows whose argmin was the replaced centroid (O(n_cell)
@@ -59,7 +61,7 @@ from typing import Any
 
 import numpy as np
 
-from .base import IMPROVED, NEW_CELL, REJECTED, Archive, RowDistance, unit_rows
+from .base import IMPROVED, NEW_CELL, REJECTED, Archive, RowDistance, row_sq_norms, unit_rows
 
 _F32 = np.float32
 _INF = np.float32(np.inf)
@@ -94,6 +96,8 @@ class GrowingArchive(Archive):
         self._pj = np.full(T, -1, dtype=np.int64)  # closest pair (pj < pk)
         self._pk = np.full(T, -1, dtype=np.int64)
         self._dist = RowDistance(self.metric, N, D)  # b to centroids
+        # squared norms of the centroids (euclidean nearest-centroid search; a cache, not state)
+        self._csq = np.zeros((T, N), dtype=np.float64)
         self._dist_pool = RowDistance(self.metric, N, D)  # b to pooled elites
 
     # --------------------------------------------------------------------------------- insert
@@ -115,11 +119,15 @@ class GrowingArchive(Archive):
         if m < self.n_cell:
             self._found(t, m, sid, f, sz, x, u, sd)
             return NEW_CELL
-        r = self._dist(self._cu[t], u)
-        c = int(r.argmin())
-        d = r[c]
+        if self._cosine:
+            r = self._dist(self._cu[t], u)
+            c = int(r.argmin())
+            d = r[c]
+        else:  # the nearest centroid only; all of b's distances only if it grows the archive
+            r = None
+            c, d = self._dist.nearest(self._cu[t], u, self._csq[t])
         if d > self._dmin[t]:
-            self._grow(t, r, sid, f, sz, x, u, sd)
+            self._grow(t, self._dist(self._cu[t], u) if r is None else r, sid, f, sz, x, u, sd)
             return NEW_CELL
         rule = self.fitness
         if rule == "diversity":
@@ -162,6 +170,8 @@ class GrowingArchive(Archive):
         self._eraw[t, i] = x
         if self._cosine:
             self._cu[t, i] = u
+        else:
+            self._csq[t, i] = row_sq_norms(x[None])[0]
         self._esid[t, i] = self._bsid[t, i] = sid
         self._efit[t, i] = self._bfit[t, i] = f
         self._esize[t, i] = self._bsize[t, i] = sz
@@ -290,6 +300,8 @@ class GrowingArchive(Archive):
         T, N, D = self.n_task, self.n_cell, self.dim
         if self._cosine:
             self._cu[:] = unit_rows(self._craw.reshape(T * N, D)).reshape(T, N, D)
+        else:
+            self._csq[:] = row_sq_norms(self._craw.reshape(T * N, D)).reshape(T, N)
         for t in range(T):
             k = int(self._npool[t])
             rows = self._eraw[t, self._pool_cell[t, :k]]
