@@ -5,10 +5,12 @@ time goes.
 
 Plays batches of ``--batch`` battles between random trees (the search space's sampler, a
 different set each repeat, so nothing is cached but the compiled function) and prints: the
-JAX device, the compile time (first call, excluded from the rates), battles per second
-(median of ``--repeats``), and the breakdown of a step into sensing (pairwise distances,
-sight, reach, the per-unit fact table), the tree walk and the rest (target choice, combat,
-movement), measured by compiled variants that stop after each phase (differences of medians).
+JAX device (``jax.devices()``) and the torch device a VEM would use
+(``descriptor.device=auto``; the battle itself uses none), the compile time (first call,
+excluded from the rates), battles per second (median of ``--repeats``), and the breakdown
+of a step into sensing (pairwise distances, sight, reach, the per-unit fact table), the tree
+walk and the rest (target choice, combat, movement), measured by compiled variants that stop
+after each phase (differences of medians).
 XLA's CPU client uses a thread pool as large as the cores the process may use: ``--cores 0``
 measures one core; ``--processes 2`` also measures two processes side by side, each playing
 its own batches (what the process executor's two workers do; a worker's batches are the
@@ -27,6 +29,17 @@ import os
 import statistics
 import sys
 import time
+
+
+def vem_device() -> str:
+    """Where game-clip's ``descriptor.device=auto`` would run a VEM in this process."""
+    try:
+        import torch
+    except ImportError:
+        return "torch is not installed"
+    if torch.cuda.is_available():
+        return f"cuda:0 ({torch.cuda.get_device_name(0)}), torch {torch.__version__}"
+    return f"cpu (torch {torch.__version__} sees no CUDA device)"
 
 
 def main(argv=None) -> None:
@@ -89,7 +102,9 @@ def main(argv=None) -> None:
     times = [timed(fn, batch_inputs()) for _ in range(args.repeats)]
     full = statistics.median(times)
     full_cpu = statistics.median(cpu)
-    print(f"device: {jax.devices()}; cores usable: {len(os.sched_getaffinity(0))}")
+    print(f"JAX device: {jax.devices()} (default backend {jax.default_backend()}); "
+          f"cores usable: {len(os.sched_getaffinity(0))}")
+    print(f"torch device of a VEM (descriptor.device=auto; none is used here): {vem_device()}")
     leaves = [len(T.leaves(space.sample(rng, "red"))) for _ in range(200)]
     print(f"jax {jax.__version__}; XLA_FLAGS={os.environ.get('XLA_FLAGS', '')!r}; "
           f"batch {args.batch}; {ev.n_units} units; {ev.n_steps} steps; "

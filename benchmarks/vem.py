@@ -15,7 +15,15 @@ CLIP's real weights are used when the loader finds them (``$GAME_CLIP_MODEL`` or
 cache); otherwise a randomly initialised ViT-B/32 of the same architecture, which costs the
 same: the benchmark says which.
 
-    python benchmarks/vem.py [--threads N] [--repeats R] [--frame-size S]
+``--device`` (``auto``, ``cpu``, ``cuda``, ``cuda:N``: as ``descriptor.device``) and
+``--dtype`` choose where the models run; the device is printed first, and on the CPU the
+benchmark says when no GPU was available. On CUDA it also measures 256 and 1024 images per
+call (the descriptor's CUDA default of 256 images per pass) and synchronises the device around
+each timed call; preprocessing stays on the CPU, so ``prep ms`` is part of the descriptor's
+time on either device.
+
+    python benchmarks/vem.py [--device auto] [--dtype float32] [--threads N] [--repeats R]
+                             [--frame-size S]
 """
 
 from __future__ import annotations
@@ -32,10 +40,12 @@ from game_clip.clip import load_clip
 from game_clip.efficientnet import load_efficientnet_lite0
 from game_clip.embedding import Encoder, VisionDescriptor, preprocess
 from game_clip.loading import MissingWeights, resolve_checkpoint
-from game_clip.runtime import configure_torch
+from game_clip.runtime import DTYPES, Placement, configure_torch, resolve_device
 
 #: (images per call, as duels x frames per duel)
 LAYOUTS = {5: (1, 5), 32: (8, 4)}
+#: on CUDA, also the batches a GPU is for
+CUDA_LAYOUTS = {**LAYOUTS, 256: (64, 4), 1024: (256, 4)}
 TARGET = 0.90
 
 
@@ -57,24 +67,29 @@ def clip_encoder() -> tuple[Encoder, str]:
     return load_clip(directory), f"real weights from {directory}"
 
 
-def timed(fn) -> float:
-    """Seconds one call of ``fn`` takes."""
+def timed(fn, sync=lambda: None) -> float:
+    """Seconds one call of ``fn`` takes (``sync``: wait for the device before and after)."""
+    sync()
     t0 = time.perf_counter()
     fn()
+    sync()
     return time.perf_counter() - t0
 
 
-def measure(encoder: Encoder, images: int, repeats: int,
-            frame_size: int) -> tuple[float, float, float, float]:
+def measure(encoder: Encoder, images: int, repeats: int, frame_size: int,
+            layouts: dict[int, tuple[int, int]] = LAYOUTS) -> tuple[float, float, float, float]:
     """Best images/s of the bare forward pass and of the descriptor, the median ratio of
     adjacent (bare, descriptor) pairs, and the best preprocessing time alone (ms per call)."""
     import torch
 
-    duels, frames = LAYOUTS[images]
-    descriptor = VisionDescriptor(encoder, frames)
+    duels, frames = layouts[images]
+    descriptor = VisionDescriptor(encoder, frames)  # batch: the device's default
     rng = np.random.default_rng(0)
     video = rng.integers(0, 256, (duels, frames, frame_size, frame_size, 3), np.uint8)
-    pixels = torch.randn(images, 3, encoder.image_size, encoder.image_size)
+    pixels = torch.randn(images, 3, encoder.image_size, encoder.image_size,
+                         device=encoder.device, dtype=getattr(torch, encoder.dtype))
+    cuda = encoder.device.startswith("cuda")
+    sync = (lambda: torch.cuda.synchronize(encoder.device)) if cuda else (lambda: None)
     if encoder.channels_last:  # the layout the model runs in, as the descriptor makes it
         pixels = pixels.contiguous(memory_format=torch.channels_last)
 
@@ -90,7 +105,7 @@ def measure(encoder: Encoder, images: int, repeats: int,
 
     bare()
     describe()  # warm-up: first-call allocations, kernel selection
-    pairs = [(timed(bare), timed(describe)) for _ in range(repeats)]
+    pairs = [(timed(bare, sync), timed(describe, sync)) for _ in range(repeats)]
     prep_s = min(timed(prep) for _ in range(repeats))
     ratio = statistics.median(b / d for b, d in pairs)
     return (images / min(b for b, _ in pairs), images / min(d for _, d in pairs), ratio,
@@ -102,11 +117,28 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=0, help="torch threads (0: every core)")
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--frame-size", type=int, default=64, help="rendered frames' side")
+    parser.add_argument("--device", default="auto", help="auto, cpu, cuda or cuda:N")
+    parser.add_argument("--dtype", default="float32", choices=DTYPES)
     args = parser.parse_args()
     import torch
 
     threads = configure_torch(args.threads)
+    try:
+        where: Placement = resolve_device(args.device, args.dtype)
+    except ValueError as exc:
+        raise SystemExit(f"Error: {exc}") from None
+    if where.cuda:
+        layouts = CUDA_LAYOUTS
+        print(f"device: {where.device} ({torch.cuda.get_device_name(where.device)}), "
+              f"{where.dtype}; descriptor batch 256 images per pass")
+    else:
+        layouts = LAYOUTS
+        gpu = ("" if torch.cuda.is_available() else
+               f"; no GPU available: torch {torch.__version__} sees no CUDA device, so there "
+               "is no GPU figure")
+        print(f"device: cpu, {where.dtype}{gpu}")
     clip, source = clip_encoder()
+    clip.place(where.device, where.dtype)
     print(f"torch {torch.__version__}, {threads} threads, "
           f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')}, {os.cpu_count()} cores "
           f"({platform.processor() or platform.machine()})")
@@ -116,13 +148,13 @@ def main() -> None:
     print(f"{'model':<18} {'images/call':>11} {'duels x frames':>14} {'bare img/s':>10} "
           f"{'descriptor img/s':>16} {'ratio':>6} {'prep ms':>7}  target >= {TARGET:.0%}")
     worst = 1.0
-    effnet = load_efficientnet_lite0()
+    effnet = load_efficientnet_lite0().place(where.device, where.dtype)
     for name, encoder in (("CLIP ViT-B/32", clip), ("EfficientNet-Lite0", effnet)):
-        for images in LAYOUTS:
+        for images in layouts:
             bare, desc, ratio, prep_ms = measure(encoder, images, args.repeats,
-                                                 args.frame_size)
+                                                 args.frame_size, layouts)
             worst = min(worst, ratio)
-            duels, frames = LAYOUTS[images]
+            duels, frames = layouts[images]
             print(f"{name:<18} {images:>11} {f'{duels} x {frames}':>14} {bare:>10.1f} "
                   f"{desc:>16.1f} {ratio:>6.1%} {prep_ms:>7.1f}  "
                   f"{'met' if ratio >= TARGET else 'NOT met'}")

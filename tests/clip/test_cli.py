@@ -44,7 +44,8 @@ def test_run_with_a_local_clip_directory(clip_plugins, tiny_clip, tiny_vision, t
     assert result.exit_code == 0, result.output
     config, _ = _check_run(out, 5, tiny_vision["projection_dim"])
     assert config["descriptor"] == {"model": str(tiny_clip), "frames": 5, "threads": 0,
-                                    "download": False}
+                                    "download": False, "device": "auto", "dtype": "float32",
+                                    "batch": 0}
 
 
 def test_run_with_the_offline_efficientnet_lite0(clip_plugins, tmp_path):

@@ -49,7 +49,7 @@ def test_batched_behaviours_equal_per_frame_embeddings(descriptor):
 def test_behaviours_do_not_depend_on_how_frames_are_chunked(descriptor):
     frames = _frames(3, descriptor.n_frames, seed=1)
     whole = descriptor.describe([None] * 3, frames)
-    descriptor.encoder.max_batch = 4  # 6 frames in 2 passes, the last one short
+    descriptor.batch = 4  # 6 frames in 2 passes, the last one short
     np.testing.assert_allclose(descriptor.describe([None] * 3, frames), whole, atol=2e-5)
     parts = np.concatenate([descriptor.describe([None], frames[:1]),
                             descriptor.describe([None] * 2, frames[1:])])

@@ -24,10 +24,12 @@ def _descriptor(**options):
 def test_both_descriptors_are_registered_with_their_options(clip_plugins):
     clip = clip_plugins.get("descriptors", "clip")
     assert clip.options == {"model": "openai/clip-vit-base-patch32", "frames": 5, "threads": 0,
-                            "download": False}
+                            "download": False, "device": "auto", "dtype": "float32",
+                            "batch": 0}
     assert clip.plugin == "clip"
     effnet = clip_plugins.get("descriptors", "efficientnet-lite0")
-    assert effnet.options == {"frames": 5, "threads": 0}
+    assert effnet.options == {"frames": 5, "threads": 0, "device": "auto", "dtype": "float32",
+                              "batch": 0}
 
 
 def test_a_checkpoint_directory_loads_through_the_registered_factory(clip_plugins, tiny_clip,
@@ -158,7 +160,11 @@ def test_a_hub_id_is_loaded_from_the_hugging_face_cache_without_network(tmp_path
                       "--set", "descriptor.frames=2", *TINY_BUDGET, "--out", out,
                       env={"HF_HUB_CACHE": str(cache)})
     assert result.returncode == 0, result.stderr
-    assert result.stderr == ""  # no load report, no progress bars
+    import torch
+    from game_clip.runtime import AUTO_CPU_LINE
+
+    # no load report, no progress bars: at most descriptor.device=auto's one line
+    assert result.stderr == ("" if torch.cuda.is_available() else AUTO_CPU_LINE + "\n")
     from game.store import RunStore
 
     store = RunStore.open(out)

@@ -56,6 +56,14 @@ def _efficientnet(**options):
 #: frames per duel (each a 512- or 1280-D embedding), and torch threads (0: every core)
 FRAMES = Option(5, min=1, max=100, help="frames embedded per duel")
 THREADS = Option(0, min=0, max=1024, help="torch intra-op threads, 0 for every core")
+#: where the model runs, its precision, and images per forward pass (game_clip.runtime)
+DEVICE = Option("auto", help="auto (CUDA when torch sees one, else the CPU), cpu, cuda or "
+                             "cuda:N")
+DTYPE = Option("float32", choices=("float32", "float16", "bfloat16"),
+               help="the model's precision; float16 and bfloat16 on CUDA only")
+BATCH = Option(0, min=0, max=65536,
+               help="images per forward pass, 0 for the device's default (CPU: 64 CLIP, "
+                    "32 EfficientNet-Lite0; CUDA: 256)")
 
 
 @hookimpl
@@ -66,12 +74,13 @@ def register_descriptors(register):
         _clip,
         # the default is read when plugins load, so a run store records the model it used
         options={"model": default_model(), "frames": FRAMES, "threads": THREADS,
-                 "download": False},
+                 "download": False, "device": DEVICE, "dtype": DTYPE, "batch": BATCH},
         help=f"CLIP image embeddings of frames (model: hub id or directory; ${MODEL_ENV})",
     )
     register(
         "efficientnet-lite0",
         _efficientnet,
-        options={"frames": FRAMES, "threads": THREADS},
+        options={"frames": FRAMES, "threads": THREADS, "device": DEVICE, "dtype": DTYPE,
+                 "batch": BATCH},
         help="ImageNet EfficientNet-Lite0 pooled features of frames (weights ship in a wheel)",
     )

@@ -22,7 +22,7 @@ from .loading import (
     image_normalisation,
     resolve_checkpoint,
 )
-from .runtime import check_threads, configure_torch
+from .runtime import cached_encoder, check_device, check_threads, configure_torch, resolve_device
 
 
 class ClipEncoder(Encoder):
@@ -85,8 +85,9 @@ def load_clip(directory: Path) -> ClipEncoder:
     return ClipEncoder(model, mean, std, name=f"clip ({directory.name})")
 
 
-def clip_descriptor(model: str, frames: int = 5, threads: int = 0,
-                    download: bool = False) -> VisionDescriptor:
+def clip_descriptor(model: str, frames: int = 5, threads: int = 0, download: bool = False,
+                    device: str = "auto", dtype: str = "float32",
+                    batch: int = 0) -> VisionDescriptor:
     """The ``clip`` descriptor: ``frames`` x ``projection_dim`` dims, cosine.
 
     Args:
@@ -94,10 +95,17 @@ def clip_descriptor(model: str, frames: int = 5, threads: int = 0,
         frames: frames per duel (``descriptor.frames``).
         threads: torch intra-op threads, 0 for every core (``descriptor.threads``).
         download: fetch a hub id missing from the cache (``descriptor.download``).
+        device: ``auto``, ``cpu``, ``cuda`` or ``cuda:N`` (``descriptor.device``).
+        dtype: ``float32``, or ``float16`` / ``bfloat16`` on CUDA (``descriptor.dtype``).
+        batch: images per forward pass, 0 for the device's default (``descriptor.batch``).
     """
     if frames < 1:
         raise ValueError(f"descriptor.frames must be at least 1, got {frames}")
     check_threads(threads)
+    check_device(device, dtype)
     directory = resolve_checkpoint(model, download)  # before torch: a missing model fails fast
     configure_torch(threads)
-    return VisionDescriptor(load_clip(directory), frames)
+    where = resolve_device(device, dtype)
+    encoder = cached_encoder(("clip", str(directory), where.device, where.dtype),
+                             lambda: load_clip(directory).place(where.device, where.dtype))
+    return VisionDescriptor(encoder, frames, batch)

@@ -17,7 +17,7 @@ from __future__ import annotations
 from typing import Any
 
 from .embedding import Encoder, VisionDescriptor
-from .runtime import check_threads, configure_torch
+from .runtime import cached_encoder, check_device, check_threads, configure_torch, resolve_device
 
 IMAGE_SIZE = 224
 FEATURES = 1280
@@ -57,15 +57,23 @@ def load_efficientnet_lite0() -> EfficientNetLite0Encoder:
     return EfficientNetLite0Encoder(model)
 
 
-def efficientnet_lite0_descriptor(frames: int = 5, threads: int = 0) -> VisionDescriptor:
+def efficientnet_lite0_descriptor(frames: int = 5, threads: int = 0, device: str = "auto",
+                                  dtype: str = "float32", batch: int = 0) -> VisionDescriptor:
     """The ``efficientnet-lite0`` descriptor: ``frames`` x 1280 dims, cosine.
 
     Args:
         frames: frames per duel (``descriptor.frames``).
         threads: torch intra-op threads, 0 for every core (``descriptor.threads``).
+        device: ``auto``, ``cpu``, ``cuda`` or ``cuda:N`` (``descriptor.device``).
+        dtype: ``float32``, or ``float16`` / ``bfloat16`` on CUDA (``descriptor.dtype``).
+        batch: images per forward pass, 0 for the device's default (``descriptor.batch``).
     """
     if frames < 1:
         raise ValueError(f"descriptor.frames must be at least 1, got {frames}")
     check_threads(threads)
+    check_device(device, dtype)
     configure_torch(threads)
-    return VisionDescriptor(load_efficientnet_lite0(), frames)
+    where = resolve_device(device, dtype)
+    encoder = cached_encoder(("efficientnet-lite0", "wheel", where.device, where.dtype),
+                             lambda: load_efficientnet_lite0().place(where.device, where.dtype))
+    return VisionDescriptor(encoder, frames, batch)

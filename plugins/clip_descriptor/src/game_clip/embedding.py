@@ -21,6 +21,8 @@ from typing import Any
 import numpy as np
 from game import Descriptor, Outcome
 
+from .runtime import default_batch
+
 
 class Encoder:
     """A vision model that embeds preprocessed images (subclasses wrap one model).
@@ -30,11 +32,14 @@ class Encoder:
         image_size: the square input size the model expects.
         mean, std: per-channel normalisation, in [0, 1] units.
         dim: the embedding size of one image.
-        max_batch: the most images per forward pass: larger batches gain little on a CPU
-            and cost memory (EfficientNet-Lite0 holds ~50 MB of activations per image).
+        max_batch: the most images per forward pass on the CPU unless ``descriptor.batch``
+            says otherwise: larger batches gain little on a CPU and cost memory
+            (EfficientNet-Lite0 holds ~50 MB of activations per image).
         channels_last: the model runs in channels-last layout (convolutional networks run
             faster so on CPUs), so the pixels are made in that layout.
         model: the torch module.
+        device, dtype: where the model's weights are (``cpu`` or ``cuda:N``) and their
+            precision (``float32``, ``float16``, ``bfloat16``); set by :meth:`place`.
     """
 
     name: str = ""
@@ -45,6 +50,17 @@ class Encoder:
     max_batch: int = 64
     channels_last: bool = False
     model: Any = None
+    device: str = "cpu"
+    dtype: str = "float32"
+
+    def place(self, device: str, dtype: str) -> Encoder:
+        """Move the model to ``device`` in ``dtype`` (a no-op for the CPU in float32)."""
+        import torch
+
+        if (device, dtype) != (self.device, self.dtype):
+            self.model = self.model.to(device=torch.device(device), dtype=getattr(torch, dtype))
+            self.device, self.dtype = device, dtype
+        return self
 
     def forward(self, pixels: Any) -> Any:
         """``(N, dim)`` float tensor of embeddings of ``pixels`` ``(N, 3, S, S)``."""
@@ -74,32 +90,39 @@ def preprocess(images: np.ndarray, encoder: Encoder) -> Any:
     return torch.addcmul(-mean / std, x, 1.0 / (255.0 * std), out=out)
 
 
-def embed(images: np.ndarray, encoder: Encoder) -> np.ndarray:
+def embed(images: np.ndarray, encoder: Encoder, batch: int = 0) -> np.ndarray:
     """``(N, dim)`` float32 unit-norm embeddings of ``(N, H, W, 3)`` uint8 images.
 
-    Batched: ``ceil(N / encoder.max_batch)`` forward passes, each preprocessed just before it
-    runs, so at most one chunk of pixels is alive at a time.
+    Batched: ``ceil(N / batch)`` forward passes (``batch`` 0: ``encoder.max_batch``), each
+    preprocessed on the CPU just before it runs and moved to the encoder's device and dtype,
+    so at most one chunk of pixels is alive at a time. Normalised in float32.
     """
     import torch
     from torch.nn import functional as F
 
     out = np.empty((len(images), encoder.dim), np.float32)
-    step = max(1, encoder.max_batch)
+    step = max(1, batch or encoder.max_batch)
+    device, dtype = torch.device(encoder.device), getattr(torch, encoder.dtype)
     with torch.inference_mode():
         for start in range(0, len(images), step):
-            chunk = encoder.forward(preprocess(images[start : start + step], encoder))
-            out[start : start + step] = F.normalize(chunk.float(), dim=-1).numpy()
+            pixels = preprocess(images[start : start + step], encoder).to(device, dtype)
+            chunk = F.normalize(encoder.forward(pixels).float(), dim=-1)
+            out[start : start + step] = chunk.cpu().numpy()
     return out
 
 
 class VisionDescriptor(Descriptor):
     """``frames`` frames of each duel through ``encoder``, each unit-norm, concatenated.
 
-    Batch semantics: all ``batch x frames`` frames of a call go through the model together,
-    in passes of at most ``encoder.max_batch`` images; the result does not depend on how
-    outcomes are grouped into calls beyond float rounding (differences of ~1e-6 between
-    batch compositions and thread counts, so a run is bitwise reproducible for the same
-    ``batch_size``, ``descriptor.threads``, torch build and machine).
+    Batch semantics: all ``batch x frames`` frames of a call (the core calls it once per
+    batch of valid outcomes, whatever the number of workers) go through the model in passes
+    of at most ``batch`` images (``descriptor.batch``; 0: the device's default,
+    :func:`~game_clip.runtime.default_batch`), on the encoder's device and dtype; the result
+    does not depend on how outcomes are grouped into calls or passes beyond float rounding
+    (differences of ~1e-6
+    between batch compositions and thread counts in float32, so a run is bitwise
+    reproducible for the same ``batch_size``, ``descriptor.batch``, ``descriptor.threads``,
+    device, torch build and machine).
 
     Bounds [-1, 1] in every dimension: each frame's embedding has unit norm, so none of its
     numbers is larger than 1 in size; clipped, not invalid, outside them (only the rounding of
@@ -110,10 +133,14 @@ class VisionDescriptor(Descriptor):
     needs: frozenset[str] = frozenset()
     out_of_bounds = "clip"
 
-    def __init__(self, encoder: Encoder, frames: int = 5):
+    def __init__(self, encoder: Encoder, frames: int = 5, batch: int = 0):
         if frames < 1:
             raise ValueError(f"descriptor.frames must be at least 1, got {frames}")
+        if batch < 0:
+            raise ValueError(f"descriptor.batch must be 0 (the device's default) or more, "
+                             f"got {batch}")
         self.encoder = encoder
+        self.batch = batch or default_batch(encoder.device, encoder.max_batch)
         self.n_frames = frames
         self.dim = frames * encoder.dim
         self.bounds = ((-1.0, 1.0),) * self.dim
@@ -131,5 +158,5 @@ class VisionDescriptor(Descriptor):
         if frames.dtype != np.uint8:
             raise ValueError(f"expected uint8 frames, got {frames.dtype}")
         b, f = frames.shape[:2]
-        flat = embed(frames.reshape(b * f, *frames.shape[2:]), self.encoder)
+        flat = embed(frames.reshape(b * f, *frames.shape[2:]), self.encoder, self.batch)
         return flat.reshape(b, f * self.encoder.dim)

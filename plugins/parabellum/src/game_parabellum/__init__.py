@@ -75,7 +75,9 @@ def register_evaluators(register):
         "steps": Option(100, min=1, max=10_000, help="battle steps"),
         "units": Option(32, min=1, max=MAX_UNITS_PER_TYPE, help="units per type and side"),
         "probes": Option(4, min=1, max=1000, help="steps whose positions are features"),
-        "batch": Option(16, min=1, max=1024, help="battles per compiled call"),
+        "batch": Option(16, min=1, max=1024,
+                        help="battles per compiled call: 16 suits a CPU; on a GPU (JAX uses "
+                             "one when it sees one) raise it, e.g. 1024"),
         "geometry": Option("reference", choices=GEOMETRIES,
                            help="near: 16 m between the sides, no collisions; reference: the "
                                 "reference code's sectors (~40 m apart), radii and pushes, "
