@@ -185,9 +185,23 @@ class Descriptor:
             behaviour clipped into the bounds (for a descriptor whose values may pass its
             bounds by rounding).
 
+        workers_ok: True (default): the descriptor may run on the evaluation workers (core
+            key ``describe_where``): each worker then makes its own copy from the
+            descriptor's factory and options (never a pickled instance, so a model's
+            weights are loaded by the worker, not sent to it), calls :meth:`bind`, and
+            embeds the frames it rendered, so only behaviours travel back. Its factory must
+            be importable by reference (a module-level function or class). False: always in
+            the main process (e.g. one model shared by all duels that must not be copied).
+
     ``bounds`` and ``labels`` are checked against ``dim`` once :meth:`bind` has been called
     (:func:`check_declared`, when the run's components are built): one ``Error:`` line before
     anything is written.
+
+    Batch semantics: :meth:`describe` is called on chunks of a batch's duels (the core key
+    ``describe_chunk``, 16 by default): chunk ``k`` holds the valid duels among duels
+    ``k * chunk .. (k + 1) * chunk - 1`` of the batch, wherever the descriptor runs
+    (:func:`describe_valid`), so a descriptor whose numbers depend on its batch (a model's
+    float rounding) still gives the same behaviours for any number of workers.
     """
 
     dim: int = 0
@@ -198,6 +212,7 @@ class Descriptor:
     bounds: Sequence[tuple[float, float]] | None = None
     labels: Sequence[str] | None = None
     out_of_bounds: str = "invalid"
+    workers_ok: bool = True
 
     def bind(self, evaluator: Evaluator, renderer: Renderer | None) -> None:
         """Called once before use with the run's evaluator and renderer (to size ``dim``)."""
@@ -205,6 +220,35 @@ class Descriptor:
     def describe(self, outcomes: Sequence[Outcome], frames: np.ndarray | None) -> np.ndarray:
         """``(batch, dim)`` float32 behaviours; ``frames`` is ``(batch, n_frames, H, W, 3)``."""
         raise NotImplementedError
+
+
+def describe_valid(descriptor: Descriptor, outcomes: Sequence[Outcome], chunk: int
+                   ) -> np.ndarray:
+    """``(n_valid, dim)`` float32 behaviours of the valid ``outcomes``, in order: one
+    :meth:`Descriptor.describe` call per run of ``chunk`` consecutive outcomes (valid or not)
+    that holds a valid one, with their frames ``(n, n_frames, H, W, 3)`` when it reads frames.
+
+    Both places a descriptor runs call this (the main process on a whole batch, a worker on
+    its part of a batch, which starts at a multiple of ``chunk``), so each chunk is described
+    by one call of the same composition. Raises ValueError when ``describe`` returns another
+    shape than ``(n, dim)``.
+    """
+    dim = int(descriptor.dim)
+    parts = [np.zeros((0, dim), dtype=np.float32)]
+    for start in range(0, len(outcomes), max(1, int(chunk))):
+        chosen = [o for o in outcomes[start:start + chunk] if o.valid]
+        if not chosen:
+            continue
+        frames = (np.stack([np.asarray(o.frames) for o in chosen]) if descriptor.n_frames
+                  else None)
+        behaviours = np.asarray(descriptor.describe(chosen, frames), dtype=np.float32)
+        if behaviours.shape != (len(chosen), dim):
+            raise ValueError(
+                f"descriptor returned behaviours of shape {behaviours.shape}, expected "
+                f"{(len(chosen), dim)}"
+            )
+        parts.append(behaviours)
+    return np.concatenate(parts)
 
 
 def archive_dim(descriptor: Descriptor) -> int:

@@ -30,6 +30,8 @@ from .schedule import schedule
 
 FITNESS_MODES = ("so", "mo", "diversity")
 SIDES_MODES = ("alternate", "each-once", "red", "blue")
+#: the values of the core key ``describe_where``
+DESCRIBE_WHERE = ("auto", "main", "workers")
 COMPONENT_KEYS = ("search_space", "variation", "evaluator", "renderer", "descriptor")
 #: the registry kind of each ``components.*`` key
 KIND = {key: ("search_spaces" if key == "search_space" else key + "s") for key in COMPONENT_KEYS}
@@ -100,6 +102,20 @@ CORE_OPTIONS: dict[str, Option] = {
         "opponents made the same way, 3 evolves Blue against them, each with "
         "`n_gen × budget // 2` evaluations (rounded down: the GAME run's total), no bootstrap; "
         "`red` / `blue`: one of those halves alone")),
+    "describe_where": Option("auto", choices=DESCRIBE_WHERE, help=(
+        "where the descriptor runs: `main` (the main process, on the frames the workers "
+        "send back); `workers` (each worker describes the duels it played and returns only "
+        "their behaviours, never frames; each loads its own copy of a model); `auto`: "
+        "`workers` when the executor has more than one worker and the descriptor allows it "
+        "(`Descriptor.workers_ok`), else `main`. Results do not depend on it")),
+    "describe_chunk": Option(16, min=1, max=10**6, help=(
+        "duels of a batch described by one descriptor call, counted from the batch's first "
+        "(valid or not); batches are cut for the workers only at multiples of it, so "
+        "results do not depend on the number of workers")),
+    "describe_resources": Option("", help=(
+        "with `--executor dask` and the descriptor on the workers: a worker resource (e.g. "
+        "`GPU`) that every evaluation task requires, so tasks run only on workers started "
+        "with `dask worker --resources GPU=1`; empty: any worker")),
 }
 #: each core key's default (read from :data:`CORE_OPTIONS`)
 CORE_DEFAULTS: dict[str, Any] = {key: option.default for key, option in CORE_OPTIONS.items()}
@@ -120,7 +136,7 @@ def settings_table() -> str:
     for key, option in CORE_OPTIONS.items():
         default = option.default_text
         if isinstance(option.default, str):
-            default = f"`{default}`"
+            default = f"`{default}`" if default else '`""`'  # `` would not render
         cells = (f"`{key}`", default, option.accepts, option.help)
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines)
@@ -399,12 +415,19 @@ class Components:
     timesteps: tuple[int, ...]
     #: kind ("evaluator", ...) -> the chosen component's name, for error messages
     names: dict[str, Any] = attrs.field(factory=dict)
+    #: the options the descriptor was made with (its workers make their copies with them)
+    descriptor_options: dict[str, Any] = attrs.field(factory=dict)
+    #: the core keys ``describe_where``, ``describe_chunk`` and ``describe_resources``
+    describe_where: str = "main"
+    describe_chunk: int = 16
+    describe_resources: str = ""
 
 
 def build(config: RunConfig) -> Components:
     """Instantiate the run's components and check that they fit together (one-line errors)."""
     reg = registry()
     made: dict[str, Any] = {}
+    descriptor_options: dict[str, Any] = {}
     for key in COMPONENT_KEYS:
         name = config.components[key]
         if name is None:
@@ -413,6 +436,8 @@ def build(config: RunConfig) -> Components:
         component = reg.get(KIND[key], name)
         table = config.descriptor if key == "descriptor" else config.domain
         options = {k: v for k, v in table.items() if k in component.options}
+        if key == "descriptor":
+            descriptor_options = dict(options)
         try:
             made[key] = component.factory(**options)
         except (TypeError, ValueError) as exc:
@@ -461,7 +486,10 @@ def build(config: RunConfig) -> Components:
     archive = reg.get("archives", config.core["archive"]).factory
     timesteps = tuple(frame_timesteps(made["evaluator"].n_steps, made["descriptor"].n_frames))
     comps = Components(archive_factory=archive, timesteps=timesteps,
-                       names=dict(config.components), **made)
+                       names=dict(config.components), descriptor_options=descriptor_options,
+                       describe_where=config.core["describe_where"],
+                       describe_chunk=config.core["describe_chunk"],
+                       describe_resources=config.core["describe_resources"], **made)
     check_size(config, comps)
     return comps
 

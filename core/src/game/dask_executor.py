@@ -222,9 +222,13 @@ class DaskExecutor:
         """The outcomes of ``matchups`` in order."""
         if not matchups:
             return []
-        chunks = split(list(matchups), 2 * self.workers)
+        chunks = split(list(matchups), 2 * self.workers, self.job.split_unit)
+        # a describing job's chunks go only to workers that declare its resource (a GPU)
+        needs = ({"resources": {self.job.resources: 1}}
+                 if self.job.descriptor is not None and self.job.resources else {})
         try:
-            futures = [self.client.submit(_run_chunk, chunk, pure=False) for chunk in chunks]
+            futures = [self.client.submit(_run_chunk, chunk, pure=False, **needs)
+                       for chunk in chunks]
             results = self.client.gather(futures)
         except GameError:
             raise  # the job's own one-line errors (EvaluatorError), raised on a worker

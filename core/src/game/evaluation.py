@@ -6,11 +6,13 @@ the valid outcomes, and turn duels into the rows the store keeps.
 progress, the genomes in memory); the search, the loop and the analysis's tournaments all
 evaluate through :meth:`Context.play`, so a duel is played and described the same way
 everywhere (non-finite fitness or behaviour, or a behaviour outside the descriptor's
-``bounds``, turns an outcome invalid with that reason).
+``bounds``, turns an outcome invalid with that reason), whether the descriptor ran in the main
+process or on the workers (core key ``describe_where``, :func:`make_executor`).
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -18,10 +20,10 @@ from typing import Any
 import attrs
 import numpy as np
 
-from .components import axis_labels, bounds_array
+from .components import axis_labels, bounds_array, describe_valid
 from .config import Components, RunConfig
 from .errors import ConfigError
-from .executors import EvaluationJob
+from .executors import EvaluationJob, WorkerDescriptor, available_cpus, screened
 from .model import (
     MAX_STORED_FEATURE,
     RED,
@@ -59,37 +61,95 @@ class Reporter:
 
 def make_executor(comps: Components, name: str = "process", workers: int | None = None,
                   **options: Any) -> Any:
-    """The executor ``name`` for a run's components (its job: evaluator, renderer, frames).
+    """The executor ``name`` for a run's components (its job: evaluator, renderer, frames,
+    and the descriptor when it runs on the workers: :func:`describe_on_workers`).
 
-    Raises :class:`ConfigError` (one line) for an unknown executor or an option it does not
-    take.
+    Raises :class:`ConfigError` (one line) for an unknown executor, an option it does not
+    take, or ``describe_where = "workers"`` with a descriptor that cannot go there.
     """
     reg = registry()
     names = getattr(comps, "names", {}) or {}
+    descriptor = None
+    if describe_on_workers(comps, name, workers, options.get("scheduler") is not None):
+        descriptor = WorkerDescriptor(reg.get("descriptors", names["descriptor"]).factory,
+                                      comps.descriptor_options, names["descriptor"],
+                                      built=comps.descriptor)
     return executor_for(
         comps.evaluator, name, workers,
         renderer=comps.renderer if comps.timesteps else None, timesteps=comps.timesteps,
         evaluator_name=reg.label("evaluators", names["evaluator"]) if names.get("evaluator")
         else "",
         renderer_name=reg.label("renderers", names["renderer"]) if names.get("renderer") else "",
+        descriptor=descriptor, describe_chunk=getattr(comps, "describe_chunk", 16),
+        descriptor_name=reg.label("descriptors", names["descriptor"]) if descriptor else "",
+        resources=getattr(comps, "describe_resources", ""),
         **options,
     )
 
 
+def describe_on_workers(comps: Components, executor: str, workers: int | None,
+                        scheduler: bool = False) -> bool:
+    """Whether the run's descriptor runs on the executor's workers (core key
+    ``describe_where``): ``main`` never; ``workers`` always (a one-line :class:`ConfigError`
+    when the descriptor declares ``workers_ok = False`` or its factory cannot be sent to a
+    worker); ``auto`` when both allow it and the executor has more than one worker (not
+    ``serial``, and ``--workers``, or else the cores this process may use, above 1; with
+    ``--scheduler`` the cluster is taken to have several).
+    """
+    where = getattr(comps, "describe_where", "main")
+    names = getattr(comps, "names", {}) or {}
+    if where == "main" or not names.get("descriptor"):
+        return False
+    if where == "auto" and (executor == "serial" or
+                            (not scheduler and (workers or available_cpus()) <= 1)):
+        return False
+    reason = None
+    if not getattr(comps.descriptor, "workers_ok", True):
+        reason = "it declares workers_ok = False"
+    else:
+        factory = registry().get("descriptors", names["descriptor"]).factory
+        if not by_reference(factory):
+            reason = (f"its factory {getattr(factory, '__qualname__', factory)!r} is not a "
+                      "module-level function or class, so a worker cannot import it")
+    if reason is None:
+        return True
+    if where == "auto":
+        return False
+    raise ConfigError(f"describe_where is workers, but descriptor {names['descriptor']!r} "
+                      f"cannot run on the workers: {reason}; use describe_where=main or auto")
+
+
+def by_reference(obj: Any) -> bool:
+    """Whether ``obj`` can be sent to a worker by name, as pickle sends a function or class:
+    its module's attribute of its qualified name is ``obj`` (not a lambda or a local one)."""
+    module = sys.modules.get(getattr(obj, "__module__", None) or "")
+    target: Any = module
+    for part in str(getattr(obj, "__qualname__", "<none>")).split("."):
+        target = getattr(target, part, None)
+    return module is not None and target is obj
+
+
 def executor_for(evaluator: Any, name: str = "process", workers: int | None = None, *,
                  renderer: Any = None, timesteps: Sequence[int] = (), evaluator_name: str = "",
-                 renderer_name: str = "", **options: Any) -> Any:
+                 renderer_name: str = "", descriptor: WorkerDescriptor | None = None,
+                 describe_chunk: int = 16, descriptor_name: str = "", resources: str = "",
+                 **options: Any) -> Any:
     """A registered executor (``serial``, ``process``, ``dask`` or a plugin's) that plays
     matchups with ``evaluator``: ``executor.map(matchups) -> outcomes``; close it when done.
 
     ``renderer`` and ``timesteps`` attach frames to valid outcomes (for a VEM descriptor);
-    ``evaluator_name``/``renderer_name`` are how its errors name the components. Raises
-    :class:`~game.errors.UnknownComponent` for an unknown executor name and
-    :class:`ConfigError` (one line) for an option it does not take.
+    with ``descriptor`` the workers describe the valid outcomes in chunks of
+    ``describe_chunk`` duels and return their behaviours instead of frames
+    (:class:`~game.executors.EvaluationJob`; ``resources``: the Dask worker resource those
+    tasks need). ``evaluator_name``/``renderer_name``/``descriptor_name`` are how its errors
+    name the components. Raises :class:`~game.errors.UnknownComponent` for an unknown
+    executor name and :class:`ConfigError` (one line) for an option it does not take.
     """
     factory = registry().get("executors", name).factory
     job = EvaluationJob(evaluator, renderer, tuple(timesteps), evaluator_name=evaluator_name,
-                        renderer_name=renderer_name)
+                        renderer_name=renderer_name, descriptor=descriptor,
+                        describe_chunk=int(describe_chunk), descriptor_name=descriptor_name,
+                        resources=resources)
     try:
         return factory(job=job, workers=workers, **options)
     except TypeError as exc:
@@ -144,23 +204,20 @@ class Context:
         outcomes = self.executor.map(matchups)
         t1 = time.perf_counter()
         timings["evaluate"] = timings.get("evaluate", 0.0) + t1 - t0
-        outcomes = [
-            o if not o.valid or np.isfinite([o.fitness_red, o.fitness_blue]).all()
-            else Outcome.invalid("non-finite fitness")
-            for o in outcomes
-        ]
+        outcomes = [screened(o) for o in outcomes]
         valid = np.array([o.valid for o in outcomes], dtype=bool)
         idx = np.flatnonzero(valid)
         behaviours = np.zeros((0, descriptor.dim), dtype=np.float32)
         if len(idx):
-            chosen = [outcomes[i] for i in idx]
-            frames = np.stack([o.frames for o in chosen]) if descriptor.n_frames else None
-            behaviours = np.asarray(descriptor.describe(chosen, frames), dtype=np.float32)
-            if behaviours.shape != (len(idx), descriptor.dim):
-                raise ValueError(
-                    f"descriptor returned behaviours of shape {behaviours.shape}, expected "
-                    f"{(len(idx), descriptor.dim)}"
-                )
+            if all(outcomes[i].behaviour is not None for i in idx):  # described on the workers
+                behaviours = np.asarray([outcomes[i].behaviour for i in idx], dtype=np.float32)
+                if behaviours.shape != (len(idx), descriptor.dim):
+                    raise ValueError(
+                        f"descriptor returned behaviours of shape {behaviours.shape}, expected "
+                        f"{(len(idx), descriptor.dim)}"
+                    )
+            else:
+                behaviours = describe_valid(descriptor, outcomes, self.comps.describe_chunk)
             behaviours, reasons = checked_behaviours(descriptor, behaviours)
             bad = np.array([r is not None for r in reasons], dtype=bool)
             if bad.any():
@@ -170,8 +227,10 @@ class Context:
                 valid[idx[bad]] = False
                 behaviours = behaviours[~bad]
         timings["describe"] = timings.get("describe", 0.0) + time.perf_counter() - t1
-        # frames are transient: drop them so they are not kept alive by the caller
-        outcomes = [attrs.evolve(o, frames=None) if o.frames is not None else o for o in outcomes]
+        # frames and behaviours are transient: drop them so they are not kept alive by the
+        # caller (the behaviours are returned checked)
+        outcomes = [attrs.evolve(o, frames=None, behaviour=None)
+                    if o.frames is not None or o.behaviour is not None else o for o in outcomes]
         return outcomes, valid, behaviours
 
 

@@ -1,16 +1,19 @@
 """Evaluation executors and their contract.
 
-An executor plays batches of matchups through an :class:`EvaluationJob` (the evaluator, and
-the renderer when the descriptor needs frames) and returns the outcomes in order. The job is
+An executor plays batches of matchups through an :class:`EvaluationJob` (the evaluator, the
+renderer when the descriptor needs frames, and the descriptor itself when it runs on the
+workers: core key ``describe_where``) and returns the outcomes in order. The job is
 sent to each worker once, when the worker starts, never with every batch. Executors follow
 ``concurrent.futures``: a batch is split into a few contiguous chunks (never single duels),
 submitted, and gathered in submission order, so results never depend on timing or on the
-number of workers.
+number of workers. When the job describes (:attr:`EvaluationJob.split_unit` above 1), a
+batch is cut only at multiples of that unit (``split(matchups, n, job.split_unit)``), so every
+chunk of ``describe_chunk`` duels is described by one call, whatever the number of workers.
 
 Contract for executor plugins (``register_executors``): ``factory(job=job, workers=n,
 **options)`` (options such as ``scheduler`` come from the command line) returns an object
 with ``map(matchups) -> list[Outcome]`` and ``close()``; it is used as a context manager if it
-has ``__enter__``.
+has ``__enter__``. It cuts batches with :func:`split` and ``job.split_unit``.
 
 Failures end the run in one line that names the plugin (``evaluator 'blotto' (game-blotto)``):
 
@@ -42,7 +45,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
@@ -52,7 +55,7 @@ import attrs
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .components import Evaluator, Renderer
+from .components import Evaluator, Renderer, describe_valid
 from .errors import EvaluatorError, ExecutorLost, GameError, one_line
 from .model import Matchup, Outcome
 
@@ -123,14 +126,68 @@ def _where(exc: BaseException) -> str:
     return f" at {path.parent.name}/{path.name}:{tb.tb_lineno} in {code.co_name}"
 
 
+def screened(outcome: Outcome) -> Outcome:
+    """``outcome``, or ``Outcome.invalid("non-finite fitness")`` when it is valid with a NaN or
+    infinite fitness: the one screen, applied before a duel is described (on a worker) and
+    again by :meth:`game.evaluation.Context.play` (for executors that return unscreened)."""
+    if not outcome.valid or np.isfinite([outcome.fitness_red, outcome.fitness_blue]).all():
+        return outcome
+    return Outcome.invalid("non-finite fitness")
+
+
+class WorkerDescriptor:
+    """How a worker gets the run's descriptor: its factory and options, never the instance.
+
+    Pickled, it holds only ``factory`` (by reference: a module-level function or class),
+    ``options`` and ``name``, so a descriptor that holds a model (game-clip's VEMs) is not sent
+    with its weights: each worker process makes its own once, at its first batch, binds it to
+    the job's evaluator and renderer, and sets torch and BLAS back to one thread (a VEM's
+    factory sets every core). In the process that built it (``built``), the instance is used.
+    """
+
+    def __init__(self, factory: Callable[..., Any], options: Mapping[str, Any], name: str = "",
+                 built: Any = None):
+        self.factory = factory
+        self.options = dict(options)
+        self.name = name
+        self._built = built
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"factory": self.factory, "options": self.options, "name": self.name,
+                "_built": None}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
+    def get(self, evaluator: Evaluator, renderer: Renderer | None) -> Any:
+        """The descriptor, made and bound here on first use (see the class docstring)."""
+        if self._built is None:
+            descriptor = self.factory(**self.options)
+            descriptor.bind(evaluator, renderer)
+            limit_threads()
+            self._built = descriptor
+        return self._built
+
+
 @attrs.frozen
 class EvaluationJob:
-    """What a worker runs: evaluate a batch, then render the frames descriptors need.
+    """What a worker runs: evaluate a batch, render the frames descriptors need, and, with
+    ``descriptor`` (core key ``describe_where``), describe the valid duels there.
 
     It also checks the evaluation contract, where the duels are played (see the module's
     docstring); ``evaluator_name`` and ``renderer_name`` are how its errors name the
     components (``evaluator 'blotto' (game-blotto)``, from
     :meth:`game.plugins.Registry.label`).
+
+    With a descriptor, a valid outcome leaves the worker with its ``behaviour`` ``(dim,)``
+    float32 and without frames (nor its trajectory, when the job renders: the renderer was
+    its reader) (a duel's 5 frames of 224 x 224 RGB are 750 kB; its VEM
+    behaviour a few kB); the behaviours are described by :func:`describe_valid` in chunks of
+    ``describe_chunk`` duels counted from the start of the matchups the job gets (the
+    executor cuts batches at multiples of it, :attr:`split_unit`). The main process checks
+    them as it checks its own (:meth:`game.evaluation.Context.play`). ``resources``: the Dask
+    worker resource (``GPU``) that chunks of a describing job require (core key
+    ``describe_resources``; ``""`` none).
     """
 
     evaluator: Evaluator
@@ -138,6 +195,21 @@ class EvaluationJob:
     timesteps: tuple[int, ...] = ()
     evaluator_name: str = ""
     renderer_name: str = ""
+    descriptor: WorkerDescriptor | None = None
+    describe_chunk: int = 16
+    descriptor_name: str = ""
+    resources: str = ""
+
+    @property
+    def split_unit(self) -> int:
+        """Executors cut a batch only at multiples of this: ``describe_chunk`` when the job
+        describes, else 1."""
+        return max(1, int(self.describe_chunk)) if self.descriptor is not None else 1
+
+    @property
+    def descriptor_label(self) -> str:
+        """How errors name the descriptor."""
+        return self.descriptor_name or "the descriptor"
 
     @property
     def evaluator_label(self) -> str:
@@ -150,14 +222,39 @@ class EvaluationJob:
         return self.renderer_name or f"renderer {type(self.renderer).__name__}"
 
     def __call__(self, matchups: Sequence[Matchup]) -> list[Outcome]:
-        """Outcomes of ``matchups`` in order, with frames attached to the valid ones."""
+        """Outcomes of ``matchups`` in order (a non-finite fitness made invalid, see
+        :func:`screened`), with frames attached to the valid ones, or, with a descriptor,
+        their behaviours instead."""
         matchups = list(matchups)
         with _guard_exit():
             outcomes = self._evaluate(matchups)
             self._check(outcomes, len(matchups))
+            outcomes = [screened(o) for o in outcomes]
             if self.timesteps and self.renderer is not None:
                 outcomes = [self._render(o) if o.valid else o for o in outcomes]
+            if self.descriptor is not None:
+                outcomes = self._describe(outcomes)
         return outcomes
+
+    def _describe(self, outcomes: list[Outcome]) -> list[Outcome]:
+        assert self.descriptor is not None  # only called with a descriptor (see __call__)
+        who = self.descriptor_label
+        try:
+            descriptor = self.descriptor.get(self.evaluator, self.renderer)
+            behaviours = describe_valid(descriptor, outcomes, self.describe_chunk)
+        except Exception as exc:  # noqa: BLE001 - a plugin's bug, reported in one line
+            raise EvaluatorError(
+                f"{who} raised {_quote(exc)}{_where(exc)} while describing duels on a worker; "
+                f"{AGAIN} (or run it in the main process: --set describe_where=main)"
+            ) from None
+        except BaseException as exc:
+            self._ended(who, exc)
+            raise
+        rows = iter(behaviours)
+        # the trajectory was for the renderer, which has run: it need not travel back either
+        drop = {"trajectory": None} if self.renderer is not None else {}
+        return [attrs.evolve(o, frames=None, behaviour=next(rows), **drop) if o.valid else o
+                for o in outcomes]
 
     def _evaluate(self, matchups: list[Matchup]) -> list[Any]:
         ev, who = self.evaluator, self.evaluator_label
@@ -266,11 +363,13 @@ class EvaluationJob:
         return attrs.evolve(outcome, frames=frames)
 
 
-def split(items: Sequence[Any], n_chunks: int) -> list[Sequence[Any]]:
-    """``items`` cut into at most ``n_chunks`` contiguous, nearly equal chunks."""
-    n = len(items)
-    n_chunks = max(1, min(n_chunks, n))
-    bounds = [round(i * n / n_chunks) for i in range(n_chunks + 1)]
+def split(items: Sequence[Any], n_chunks: int, unit: int = 1) -> list[Sequence[Any]]:
+    """``items`` cut into at most ``n_chunks`` contiguous, nearly equal chunks, each starting
+    at a multiple of ``unit`` (whole runs of ``unit`` items; the last may be shorter)."""
+    n, unit = len(items), max(1, int(unit))
+    blocks = -(-n // unit)
+    n_chunks = max(1, min(n_chunks, blocks))
+    bounds = [min(n, round(i * blocks / n_chunks) * unit) for i in range(n_chunks + 1)]
     return [items[a:b] for a, b in zip(bounds, bounds[1:], strict=False) if b > a]
 
 
@@ -395,7 +494,7 @@ class ProcessExecutor:
 
     def map(self, matchups: Sequence[Matchup]) -> list[Outcome]:
         """The outcomes of ``matchups`` in order."""
-        chunks = split(list(matchups), 2 * self.workers)
+        chunks = split(list(matchups), 2 * self.workers, self.job.split_unit)
         who = self.job.evaluator_label
         try:
             with _sigint_blocked():  # submit starts the workers

@@ -58,6 +58,11 @@ class Outcome:
         trajectory: a compact record of the duel that the domain's renderer reads.
         frames: ``(n_frames, H, W, 3)`` uint8, attached by the executor for descriptors that
             need frames; transient, never stored.
+        behaviour: ``(dim,)`` float32, the duel's behaviour when the descriptor ran on the
+            worker that played it (core key ``describe_where``, see
+            :class:`game.executors.EvaluationJob`): the worker then drops the frames, so
+            they never reach the main process. None otherwise; transient, never stored (the
+            run stores the behaviour that :meth:`game.evaluation.Context.play` checked).
     """
 
     fitness_red: float
@@ -67,6 +72,7 @@ class Outcome:
     features: Mapping[str, Any] = attrs.field(factory=dict)
     trajectory: Any = None
     frames: np.ndarray | None = attrs.field(default=None, eq=False, repr=False)
+    behaviour: np.ndarray | None = attrs.field(default=None, eq=False, repr=False)
 
     def fitness(self, side: Side) -> float:
         """The fitness of ``side`` in this duel."""
