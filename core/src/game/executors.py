@@ -252,7 +252,7 @@ class EvaluationJob:
             raise
         rows = iter(behaviours)
         # the trajectory was for the renderer, which has run: it need not travel back either
-        drop = {"trajectory": None} if self.renderer is not None else {}
+        drop: dict[str, Any] = {"trajectory": None} if self.renderer is not None else {}
         return [attrs.evolve(o, frames=None, behaviour=next(rows), **drop) if o.valid else o
                 for o in outcomes]
 
