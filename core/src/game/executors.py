@@ -57,7 +57,7 @@ from threadpoolctl import threadpool_limits
 
 from .components import Evaluator, Renderer, describe_valid
 from .errors import EvaluatorError, ExecutorLost, GameError, one_line
-from .model import Matchup, Outcome
+from .model import MAX_STORED_FEATURE, Matchup, Outcome
 
 THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS")
 
@@ -181,8 +181,9 @@ class EvaluationJob:
 
     With a descriptor, a valid outcome leaves the worker with its ``behaviour`` ``(dim,)``
     float32 and without frames (nor its trajectory, when the job renders: the renderer was
-    its reader) (a duel's 5 frames of 224 x 224 RGB are 750 kB; its VEM
-    behaviour a few kB); the behaviours are described by :func:`describe_valid` in chunks of
+    its reader; nor features longer than :data:`~game.model.MAX_STORED_FEATURE`, which only a
+    descriptor reads and the store drops) (a duel's 5 frames of 224 x 224 RGB are 750 kB; its
+    VEM behaviour a few kB); the behaviours are described by :func:`describe_valid` in chunks of
     ``describe_chunk`` duels counted from the start of the matchups the job gets (the
     executor cuts batches at multiples of it, :attr:`split_unit`). The main process checks
     them as it checks its own (:meth:`game.evaluation.Context.play`). ``resources``: the Dask
@@ -253,7 +254,8 @@ class EvaluationJob:
         rows = iter(behaviours)
         # the trajectory was for the renderer, which has run: it need not travel back either
         drop: dict[str, Any] = {"trajectory": None} if self.renderer is not None else {}
-        return [attrs.evolve(o, frames=None, behaviour=next(rows), **drop) if o.valid else o
+        return [attrs.evolve(o, frames=None, behaviour=next(rows), features=_kept(o.features),
+                             **drop) if o.valid else o
                 for o in outcomes]
 
     def _evaluate(self, matchups: list[Matchup]) -> list[Any]:
@@ -361,6 +363,15 @@ class EvaluationJob:
                 f"(timesteps x frame_shape); {AGAIN}"
             )
         return attrs.evolve(outcome, frames=frames)
+
+
+def _kept(features: Mapping[str, Any]) -> dict[str, Any]:
+    """The features a described outcome takes back to the main process: those of at most
+    :data:`~game.model.MAX_STORED_FEATURE` numbers. Once the descriptor has run, the main
+    process reads an outcome's features only to store them, and the store drops longer ones
+    (:func:`game.evaluation.stored_features`; wrestling's 500-number ``voxel_positions`` is
+    2 kB a duel)."""
+    return {k: v for k, v in features.items() if np.size(v) <= MAX_STORED_FEATURE}
 
 
 def split(items: Sequence[Any], n_chunks: int, unit: int = 1) -> list[Sequence[Any]]:
