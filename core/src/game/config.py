@@ -106,8 +106,9 @@ CORE_OPTIONS: dict[str, Option] = {
         "where the descriptor runs: `main` (the main process, on the frames the workers "
         "send back); `workers` (each worker describes the duels it played and returns only "
         "their behaviours, never frames; each loads its own copy of a model); `auto`: "
-        "`workers` when the executor has more than one worker and the descriptor allows it "
-        "(`Descriptor.workers_ok`), else `main`. Results do not depend on it")),
+        "`workers` when the executor has more than one worker and the descriptor reads "
+        "frames and allows it (`Descriptor.workers_ok`), else `main`. Results do not depend "
+        "on it")),
     "describe_chunk": Option(16, min=1, max=10**6, help=(
         "duels of a batch described by one descriptor call, counted from the batch's first "
         "(valid or not); batches are cut for the workers only at multiples of it, so "

@@ -92,16 +92,18 @@ def describe_on_workers(comps: Components, executor: str, workers: int | None,
     """Whether the run's descriptor runs on the executor's workers (core key
     ``describe_where``): ``main`` never; ``workers`` always (a one-line :class:`ConfigError`
     when the descriptor declares ``workers_ok = False`` or its factory cannot be sent to a
-    worker); ``auto`` when both allow it and the executor has more than one worker (not
-    ``serial``, and ``--workers``, or else the cores this process may use, above 1; with
+    worker); ``auto`` when both allow it, the descriptor reads frames (``n_frames > 0``: a
+    descriptor of features gains nothing there, and batches cut at ``describe_chunk`` would
+    only leave workers idle), and the executor has more than one worker (not ``serial``,
+    and ``--workers``, or else the cores this process may use, above 1; with
     ``--scheduler`` the cluster is taken to have several).
     """
     where = getattr(comps, "describe_where", "main")
     names = getattr(comps, "names", {}) or {}
     if where == "main" or not names.get("descriptor"):
         return False
-    if where == "auto" and (executor == "serial" or
-                            (not scheduler and (workers or available_cpus()) <= 1)):
+    if where == "auto" and (executor == "serial" or not getattr(comps.descriptor, "n_frames", 0)
+                            or (not scheduler and (workers or available_cpus()) <= 1)):
         return False
     reason = None
     if not getattr(comps.descriptor, "workers_ok", True):
