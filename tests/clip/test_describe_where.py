@@ -45,3 +45,21 @@ def test_a_clip_run_is_the_same_with_the_model_on_the_workers(tmp_path, game_plu
     assert valid and all(o.frames is None and o.behaviour.shape == (2 * 16,) for o in valid)
     # the job went to the workers as the descriptor's recipe, not the model's weights
     assert len(pickle.dumps(executor.job.descriptor)) < 1000
+
+
+@pytest.mark.slow
+def test_an_efficientnet_run_is_the_same_with_the_model_on_the_workers(tmp_path, game_plugins):
+    """The real offline VEM (its ImageNet weights ship in a wheel): main and workers, serial
+    and two processes, give one run store."""
+    game_plugins("game-wrestling", "game-clip")
+    settings = {**SETTINGS, "n_gen": 1, "budget": 8, "n_task": 2, "n_cell": 2, "n_init": 4,
+                "components": {"descriptor": "efficientnet-lite0"},
+                "descriptor": {"frames": 2, "threads": 1}}
+    results = {}
+    for executor, where in [("serial", "main"), ("process", "workers")]:
+        config = resolve("wrestling", overrides={**settings, "describe_where": where})
+        store = RunStore.create(tmp_path / where, {"config": config.to_dict()})
+        Game(config, store, executor=executor, workers=2).run()
+        results[where] = content(store)
+    assert len(results["main"]["tournament"]) == 2 * 2
+    assert results["workers"] == results["main"]
