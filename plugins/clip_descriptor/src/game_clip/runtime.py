@@ -1,13 +1,15 @@
-"""Where the VEM runs: the main process, with deliberate threads and memory settings.
+"""Where the VEM runs, with deliberate threads and memory settings.
 
-A descriptor runs in the main process, once per batch of outcomes (the core's
-``batch_size``, default 64), after the executor has returned that batch: batched forward
-passes over all of the batch's frames (at most ``Encoder.max_batch`` images each). The
-coevolution loop waits for the executor and then for the descriptor, so while the model runs
-the evaluation workers are idle and the model may use every core; while the workers run, the
-model is idle. The model is never sent to the workers: each would need its own copy
-(hundreds of MB for CLIP ViT-B/32), and batching a whole batch of outcomes is what makes it
-fast. Three settings make the alternation cheap on a small machine:
+The core decides where a descriptor runs (its key ``describe_where``): with ``main`` the
+model runs in the main process on the frames the executor returns, with ``workers`` (the
+``auto`` choice for a frame descriptor on more than one worker) each evaluation worker
+builds its own copy from the descriptor's factory and options (the weights are loaded there,
+never pickled; each copy costs its memory: hundreds of MB for CLIP ViT-B/32) and embeds the
+duels it played. Either way the model is called on chunks of ``describe_chunk`` duels of a
+batch, forward passes of at most ``descriptor.batch`` images each. In the main process the
+loop waits for the executor and then for the descriptor, so while the model runs the
+evaluation workers are idle and the model may use every core. Three settings make this
+cheap on a small machine:
 
 - ``OMP_WAIT_POLICY=PASSIVE`` (set when the plugin loads, see :mod:`game_clip`): idle torch
   threads sleep instead of spinning, so they leave the cores to the workers (with the active
