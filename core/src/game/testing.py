@@ -62,6 +62,7 @@ from . import plugins as _plugins  # the module: ``plugins`` is the suites' sett
 from .coevolution import Game
 from .components import frame_timesteps
 from .config import build, resolve
+from .errors import ConfigError
 from .executors import EvaluationJob
 from .model import Matchup
 from .store import RunStore
@@ -359,9 +360,13 @@ class DomainConformance(_LoadsPlugins):
                 assert o.reason, f"matchup {i}: an invalid outcome must say why (empty reason)"
 
     def test_frames_have_declared_shape_and_dtype(self):
+        """Rendered frames have the renderer's shape and uint8; a domain without a renderer
+        instead refuses a descriptor that reads frames, in one line, at build time."""
         comps = self._components()
         if comps.renderer is None:
-            pytest.skip("the domain has no renderer")
+            with pytest.raises(ConfigError, match="the domain has no renderer"):
+                self._components("pixels")
+            return
         outcome = next(o for o in comps.evaluator.evaluate(self._matchups(comps)) if o.valid)
         steps = frame_timesteps(comps.evaluator.n_steps, 3)
         frames = comps.renderer.render(outcome, steps)
