@@ -282,24 +282,7 @@ def test_behavioural_complexity_from_action_counts(tmp_path):
                             features={**o.features, "actions_red": [1, 1], "actions_blue": [3, 0]},
                             trajectory=o.trajectory) for o in out]
 
-    class P:
-        @hookimpl
-        def register_evaluators(register):
-            register("acting", Acting,
-                     options={"fields": 5, "steps": 10, "noise": 0.2, "work_ms": 0.0})
-
-    plugins.register_plugin(P, "acting-plugin")
-    try:
-        store = make_run(tmp_path, n_gen=2)
-        store.conn.execute("UPDATE meta SET value = ? WHERE key = 'config'", (json.dumps({
-            **store.meta("config"), "components": {**store.meta("config")["components"],
-                                                   "evaluator": "acting"}}),))
-        store.conn.commit()
-        store.conn.execute("DELETE FROM tournament")  # force the analysis to play the duels
-        store.conn.commit()
-        result = analyze(store)
-    finally:
-        plugins.unregister_plugin("acting-plugin")
+    result = _analysed_with_evaluator(tmp_path, Acting)
     assert result.complexity == Sides({1: 1.0}, {2: 0.0})
 
 
@@ -322,24 +305,7 @@ def test_behavioural_complexity_reads_atomic_counts_first(tmp_path):
                                       "atomic_counts_blue": [2, 0, 2, 0]},
                             trajectory=o.trajectory) for o in out]
 
-    class P:
-        @hookimpl
-        def register_evaluators(register):
-            register("acting", Acting,
-                     options={"fields": 5, "steps": 10, "noise": 0.2, "work_ms": 0.0})
-
-    plugins.register_plugin(P, "acting-plugin")
-    try:
-        store = make_run(tmp_path, n_gen=2)
-        store.conn.execute("UPDATE meta SET value = ? WHERE key = 'config'", (json.dumps({
-            **store.meta("config"), "components": {**store.meta("config")["components"],
-                                                   "evaluator": "acting"}}),))
-        store.conn.commit()
-        store.conn.execute("DELETE FROM tournament")  # force the analysis to play the duels
-        store.conn.commit()
-        result = analyze(store)
-    finally:
-        plugins.unregister_plugin("acting-plugin")
+    result = _analysed_with_evaluator(tmp_path, Acting)
     assert result.complexity == Sides({1: 2.0}, {2: 1.0})
 
 
@@ -446,3 +412,27 @@ def test_compare_bins_a_raw_2d_descriptor_per_side(tmp_path):
             # at most 16 cells of side 0.25 in the unit square
             assert coverage * 16 == pytest.approx(round(coverage * 16))
             assert 0 < coverage <= 1
+
+
+def _analysed_with_evaluator(tmp_path, evaluator):
+    """The analysis of a small blotto run whose tournament is played again by ``evaluator``
+    (registered as ``acting`` for the run's config)."""
+
+    class P:
+        @hookimpl
+        def register_evaluators(register):
+            register("acting", evaluator,
+                     options={"fields": 5, "steps": 10, "noise": 0.2, "work_ms": 0.0})
+
+    plugins.register_plugin(P, "acting-plugin")
+    try:
+        store = make_run(tmp_path, n_gen=2)
+        store.conn.execute("UPDATE meta SET value = ? WHERE key = 'config'", (json.dumps({
+            **store.meta("config"), "components": {**store.meta("config")["components"],
+                                                   "evaluator": "acting"}}),))
+        store.conn.commit()
+        store.conn.execute("DELETE FROM tournament")  # force the analysis to play the duels
+        store.conn.commit()
+        return analyze(store)
+    finally:
+        plugins.unregister_plugin("acting-plugin")
