@@ -32,6 +32,7 @@ from .config import (
 )
 from .discovery import config_toml, lookup, render
 from .errors import (
+    ConfigError,
     EvaluatorError,
     ExecutorLost,
     GameError,
@@ -47,15 +48,6 @@ from .schedule import last_generation
 from .skeleton import write_plugin
 from .store import FILENAME, RunStore
 from .summary import print_summary, summarise
-
-#: the errors a user can cause: each ends in one ``Error:`` line (see :mod:`game.errors`)
-USER_ERRORS = (GameError,)
-
-
-def fail(message: str) -> None:
-    """Print one error line and exit with status 2."""
-    click.echo(f"Error: {message}", err=True)
-    raise SystemExit(2)
 
 
 class GameGroup(CommandGroup):
@@ -171,9 +163,10 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
         if resume:
             given = [plugin, descriptor, search_space, variation, renderer, config_file, seed, out]
             if any(v is not None for v in given) or presets or sets or dry_run:
-                fail("--resume continues a run with its stored settings; give only --resume, "
-                     "--executor, --workers, --scheduler, --scheduler-timeout, --quiet and "
-                     "--log")
+                raise ConfigError(
+                    "--resume continues a run with its stored settings; give only --resume, "
+                    "--executor, --workers, --scheduler, --scheduler-timeout, --quiet and "
+                    "--log")
             overrides: dict[str, Any] = {}
             file = None
         else:
@@ -206,12 +199,12 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
                 sink.logger.close()
             _on_sigterm(previous)
             return
-    except USER_ERRORS as exc:
+    except GameError:  # the run never started: the group prints the one line
         _on_sigterm(previous)
         if engine is not None:
             engine.close()
-        fail(str(exc))
-    except SystemExit:  # fail(): the run never started
+        raise
+    except SystemExit:  # e.g. a plugin's sys.exit while starting: the run never started
         _on_sigterm(previous)
         raise
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM while starting
@@ -326,10 +319,7 @@ def plugins() -> None:
     under ``shadows`` (kind -> name -> the plugin it hides), the other under ``shadowed``
     (kind -> name -> the plugin that hides it).
     """
-    try:
-        reg = registry()
-    except PluginError as exc:
-        fail(str(exc))
+    reg = registry()
     data = [
         {"name": p.name, "distribution": p.distribution, "version": p.version,
          "components": p.components, "shadows": p.shadows, "shadowed": p.shadowed}
