@@ -58,6 +58,18 @@ def register_loggers(register):
 
 
 @hookspec
+def register_studies(register):
+    """Register studies (``game study run NAME``): ``register(name, factory, help="")``; the
+    factory returns a :class:`game.studies.Study`."""
+
+
+@hookspec
+def register_report_sections(register):
+    """Register sections of ``game report``: ``register(name, factory, help="")``; the factory
+    is the section (returns None for a run it does not apply to)."""
+
+
+@hookspec
 def register_commands(cli):
     """Add subcommands to the ``game`` click group ``cli``."""
 

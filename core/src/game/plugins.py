@@ -17,8 +17,11 @@ The ``register`` callable each hook receives:
   component accepts to its default (the type of the default is the option's type), or to a
   :class:`game.Option` that gives the default with the values accepted
   (``Option(5, min=2, max=1000)``, ``Option("trade", choices=("trade", "random"))``);
-- ``register_archives``, ``register_executors``, ``register_loggers``:
-  ``register(name, factory, help="")`` (a logger's factory: see :mod:`game.loggers`);
+- ``register_archives``, ``register_executors``, ``register_loggers``,
+  ``register_studies``, ``register_report_sections``: ``register(name, factory, help="")``
+  (a logger's factory: see :mod:`game.loggers`; a study's returns a
+  :class:`game.studies.Study`; a report section's factory is the section itself, a function
+  of the report's context returning a section or None);
 - ``register_domains``: ``register(name, *, search_space, variation, evaluator,
   renderer=None, descriptors, options=None, config=None, presets=None, help="",
   score=None)``, naming
@@ -67,6 +70,8 @@ COMPONENT_KINDS = (
     "archives",
     "executors",
     "loggers",
+    "studies",
+    "report_sections",
 )
 KINDS = (*COMPONENT_KINDS, "domains")
 SINGULAR = {
@@ -78,6 +83,8 @@ SINGULAR = {
     "archives": "archive",
     "executors": "executor",
     "loggers": "logger",
+    "studies": "study",
+    "report_sections": "report section",
     "domains": "plugin",
 }
 
@@ -87,6 +94,8 @@ ARGUMENTS: dict[str, tuple[str, ...]] = {
     "archives": ("factory", "help"),
     "executors": ("factory", "help"),
     "loggers": ("factory", "help"),
+    "studies": ("factory", "help"),
+    "report_sections": ("factory", "help"),
     "domains": ("search_space", "variation", "evaluator", "renderer", "descriptors", "options",
                 "config", "presets", "help", "score"),
 }
