@@ -1,0 +1,32 @@
+"""Studies: each of the paper's experiments as data, run and reported by one command each.
+
+``game study list`` shows the installed studies, ``game study run NAME --scale small --out
+DIR`` runs (or continues) every run of one, ``game study report DIR`` writes its figures
+(PNG and SVG), tables (CSV) and ``findings.json``. A domain ships its studies through the
+``register_studies`` hook: ``register(name, factory, help="")`` where ``factory()`` returns a
+:class:`Study`. This package is public API for plugins, as :mod:`game.testing` is: a study's
+definition and its domain's own report sections use the names below.
+
+- the data: :class:`Study`, :class:`Arm`, :class:`StudyMatchup`, :class:`Scale`
+  (:mod:`.model`);
+- what a section reads and writes: :class:`StudyContext`, :class:`StudyRun`
+  (:mod:`.context`), and :class:`Section`, :func:`esc`, :func:`note`, :func:`num`,
+  :func:`figure` for its HTML and plots;
+- duels a section plays: :func:`round_robin`, :func:`play_pairs`, :func:`genomes_of`,
+  :func:`top_tasks` (:mod:`.play`);
+- the core's sections (:mod:`.sections`) and measures (:mod:`.stats`, and the modules below).
+"""
+
+from __future__ import annotations
+
+from ..analysis.report.page import Section, esc, note, num
+from ..analysis.report.plots import figure
+from .context import StudyContext, StudyRun
+from .model import SCALES, Arm, RunSpec, Scale, Study, StudyMatchup
+from .play import Duels, RoundRobin, genomes_of, play_pairs, round_robin, top_tasks
+
+__all__ = [
+    "SCALES", "Arm", "Duels", "RoundRobin", "RunSpec", "Scale", "Section", "Study",
+    "StudyContext", "StudyMatchup", "StudyRun", "esc", "figure", "genomes_of", "note", "num",
+    "play_pairs", "round_robin", "top_tasks",
+]
