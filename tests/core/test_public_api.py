@@ -11,17 +11,20 @@ import sys
 from pathlib import Path
 
 import game
+import game.studies
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PLUGIN_SOURCES = sorted([*ROOT.glob("plugins/*/src/**/*.py"), *ROOT.glob("examples/*/src/**/*.py")])
-ALLOWED_MODULES = {"game", "game.testing"}
+# game.studies is public for plugins' studies, with the submodules it names
+ALLOWED_MODULES = {"game", "game.testing", "game.studies",
+                   *(f"game.studies.{m}" for m in game.studies.PUBLIC_MODULES)}
 
 
 def core_imports(source: str) -> list[tuple[int, str]]:
     """``(line, what)`` for every import of ``game``'s modules or names in ``source`` that the
-    public API does not allow: a module other than ``game``/``game.testing``, or a name
-    ``game`` does not export."""
+    public API does not allow: a module other than ``game``/``game.testing``/``game.studies``
+    (and the study modules it names), or a name ``game`` (``game.studies``) does not export."""
     problems = []
     for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Import):
@@ -35,8 +38,13 @@ def core_imports(source: str) -> list[tuple[int, str]]:
                 problems.append((node.lineno, f"from {node.module} import ..."))
             elif node.module == "game":
                 for alias in node.names:
-                    if alias.name not in game.__all__ and alias.name != "testing":
+                    if alias.name not in game.__all__ and alias.name not in ("testing",
+                                                                             "studies"):
                         problems.append((node.lineno, f"from game import {alias.name}"))
+            elif node.module == "game.studies":
+                for alias in node.names:
+                    if alias.name not in (*game.studies.__all__, *game.studies.PUBLIC_MODULES):
+                        problems.append((node.lineno, f"from game.studies import {alias.name}"))
     return problems
 
 
@@ -50,10 +58,15 @@ def test_the_checker_finds_each_kind_of_reach_into_the_core():
         "def later():\n"
         "    from game import registry\n"
         "    from game.plugins import registry\n"
+        "from game.studies import Study, sections\n"
+        "from game.studies.stats import band\n"
+        "from game.studies import load_study\n"
+        "from game.studies.runner import run_study\n"
     )
-    assert core_imports(source) == [
+    assert sorted(core_imports(source)) == [
         (4, "from game.store import ..."), (5, "import game.config"),
         (7, "from game import registry"), (8, "from game.plugins import ..."),
+        (11, "from game.studies import load_study"), (12, "from game.studies.runner import ..."),
     ]
 
 

@@ -13,6 +13,7 @@ from .executors import ProcessExecutor, SerialExecutor
 from .hookspecs import hookimpl
 from .loggers import CsvLogger, JsonlLogger
 from .options import Option
+from .studies.commands import study
 
 
 @hookimpl(trylast=True)
@@ -74,6 +75,6 @@ def register_loggers(register):
 
 @hookimpl(trylast=True)
 def register_commands(cli):
-    """The analysis commands: analyze, compare, lineage, replay, report."""
-    for command in (analyze, compare, lineage, replay, report):
+    """The analysis commands (analyze, compare, lineage, replay, report) and ``study``."""
+    for command in (analyze, compare, lineage, replay, report, study):
         cli.add_command(command)

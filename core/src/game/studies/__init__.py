@@ -22,11 +22,27 @@ from __future__ import annotations
 from ..analysis.report.page import Section, esc, note, num
 from ..analysis.report.plots import figure
 from .context import StudyContext, StudyRun
+from .frames import FrameRobustness, frame_robustness, overlap, quartiles, selection_overlaps
 from .model import SCALES, Arm, RunSpec, Scale, Study, StudyMatchup
+from .planes import JointPlane, RunPlane, joint_plane
 from .play import Duels, RoundRobin, genomes_of, play_pairs, round_robin, top_tasks
+from .speciation import (
+    KModes,
+    Species,
+    kmodes,
+    mean_per_generation,
+    one_hot,
+    species_per_generation,
+)
+
+#: the submodules a plugin may import (``from game.studies import sections``)
+PUBLIC_MODULES = ("sections", "stats")
 
 __all__ = [
-    "SCALES", "Arm", "Duels", "RoundRobin", "RunSpec", "Scale", "Section", "Study",
-    "StudyContext", "StudyMatchup", "StudyRun", "esc", "figure", "genomes_of", "note", "num",
-    "play_pairs", "round_robin", "top_tasks",
+    "SCALES", "Arm", "Duels", "FrameRobustness", "JointPlane", "KModes", "RoundRobin",
+    "RunPlane", "RunSpec", "Scale", "Section", "Species", "Study", "StudyContext",
+    "StudyMatchup", "StudyRun", "esc", "figure", "frame_robustness", "genomes_of",
+    "joint_plane", "kmodes", "mean_per_generation", "note", "num", "one_hot", "overlap",
+    "play_pairs", "quartiles", "round_robin", "selection_overlaps", "species_per_generation",
+    "top_tasks",
 ]

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import attrs
+import numpy as np
 
 from ..analysis.report.page import Written, esc, img, write_text
 from ..analysis.results import Analysis
@@ -214,8 +215,6 @@ def _fmt(value: Any) -> str:
 
 def _jsonable(value: Any) -> Any:
     """``value`` with numpy scalars and arrays, tuples and non-string keys made JSON's."""
-    import numpy as np
-
     if isinstance(value, dict):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):

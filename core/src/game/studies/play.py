@@ -17,8 +17,9 @@ import numpy as np
 from ..analysis.elo import elo_ratings
 from ..analysis.tournament import run_config, sides
 from ..config import build
-from ..evaluation import Context, Reporter, make_executor
-from ..model import RED
+from ..evaluation import Reporter, executor_for
+from ..executors import screened
+from ..model import BLUE, RED, Matchup
 from ..plugins import registry
 from .context import StudyContext, StudyRun
 
@@ -84,17 +85,22 @@ def play_pairs(ctx: StudyContext, reference: StudyRun, reds: Sequence[Any],
     def compute() -> dict[str, list[Any]]:
         comps = build(config)
         domain = registry().get("domains", config.plugin)
-        engine = make_executor(comps, ctx.executor, ctx.workers, **ctx.executor_options)
+        space = comps.search_space
+        # the duels' fitness only: played by the evaluator, never rendered or described
+        engine = executor_for(comps.evaluator, ctx.executor, ctx.workers,
+                              evaluator_name=config.components["evaluator"] or "",
+                              **ctx.executor_options)
         reporter = ctx.reporter or Reporter()
         out: dict[str, list[Any]] = {"fitness_red": [], "fitness_blue": [], "valid": [],
                                      "score": []}
+        seed = config.duel_seed
         try:
-            play = Context(config, comps, reference.store, engine, reporter)
             reporter.start_tournament(0, len(reds), 0)
             for start in range(0, len(reds), CHUNK):
-                outcomes, _, _ = play.play(RED, list(reds[start:start + CHUNK]),
-                                           list(blues[start:start + CHUNK]), {})
-                for o in outcomes:
+                matchups = [Matchup(space.express(r, RED), space.express(b, BLUE), seed)
+                            for r, b in zip(reds[start:start + CHUNK],
+                                            blues[start:start + CHUNK], strict=True)]
+                for o in (screened(o) for o in engine.map(matchups)):
                     out["valid"].append(bool(o.valid))
                     out["fitness_red"].append(float(o.fitness_red) if o.valid else None)
                     out["fitness_blue"].append(float(o.fitness_blue) if o.valid else None)

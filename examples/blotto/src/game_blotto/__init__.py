@@ -191,3 +191,16 @@ def register_domains(register):
         help="continuous Colonel Blotto: split troops over battlefields (example domain)",
         score=lambda fitness_red, fitness_blue: fitness_red,  # the share of fields Red won
     )
+
+
+@hookimpl
+def register_studies(register):
+    """A study of the tutorial domain: how a domain ships its own (see ``study.py``)."""
+    register("blotto-variants", _study,
+             help="GAME against its one-sided baseline and random search on Colonel Blotto")
+
+
+def _study():
+    from .study import STUDY  # imported when the study is used: `game` starts fast
+
+    return STUDY
