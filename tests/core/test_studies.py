@@ -131,9 +131,9 @@ def test_a_killed_study_continues_where_it_stopped(smoke, tmp_path):
     assert "continue with: game study run blotto-variants --scale smoke" in smoke["first"].output
     out = smoke["again"].output
     assert smoke["again"].exit_code == 0, out
-    assert "[1/12] game--fields-3--seed-0: done\n" in out  # finished before: skipped
-    assert "[4/12] mtmb-me--fields-3--seed-1: continuing" in out
-    assert "12 of 12 runs finished and analysed" in out
+    assert "[1/16] game--fields-3--seed-0: done\n" in out  # finished before: skipped
+    assert "[4/16] mtmb-me--fields-3--seed-1: continuing" in out
+    assert "16 of 16 runs finished and analysed" in out
     # the resumed run holds exactly what an uninterrupted run of the same settings holds
     fresh = tmp_path / "fresh"
     assert invoke("study", "run", "blotto-variants", "--scale", "smoke", "--out", fresh,
@@ -162,7 +162,7 @@ def test_the_report_writes_every_figure_as_png_and_svg_and_findings(smoke):
     assert set(findings) == set(FINDINGS_SCHEMA["top"])
     assert findings["study"] == "blotto-variants" and findings["scale"] == "smoke"
     assert findings["errors"] == {}
-    assert len(findings["runs"]) == 12
+    assert len(findings["runs"]) == 16
     for run in findings["runs"]:
         assert set(run) == set(FINDINGS_SCHEMA["run"]) and run["status"] == "done"
     assert {"runs", "measures.elo", "measures.novelty", "coverage.final", "elo.top",
@@ -171,19 +171,46 @@ def test_the_report_writes_every_figure_as_png_and_svg_and_findings(smoke):
         assert set(f) == set(FINDINGS_SCHEMA["finding"]) and f["paper"]
 
 
+def test_an_arm_of_another_descriptor_is_measured_on_the_first_arms_plane(smoke):
+    folder = smoke["root"] / "report"
+    page = (folder / "index.html").read_text()
+    assert "GAME (pixels): the tournament described again with <code>features</code>" in page
+    assert "own plane" not in page
+    findings = json.loads((folder / "findings.json").read_text())
+    cover = findings["findings"]["coverage.final"]["values"]["fields-3"]["coverage_cumulative"]
+    assert set(cover) == {"game", "mtmb-me", "random", "pixels"}
+    # the measure tournament holds every duel of the analysed one, described with features
+    import sqlite3
+
+    conn = sqlite3.connect(smoke["root"] / "runs/pixels--fields-3--seed-0/run.sqlite")
+    counts = dict(conn.execute("SELECT tag, COUNT(*) FROM analysis_duels GROUP BY tag"))
+    lengths = dict(conn.execute("SELECT tag, LENGTH(behaviour) FROM analysis_duels"
+                                " WHERE valid = 1 GROUP BY tag"))
+    # the same duels (same genomes and duel seed): the same fitness, only described otherwise
+    fitness = {tag: sorted(conn.execute(
+        "SELECT red_id, blue_id, fitness_red, fitness_blue, valid FROM analysis_duels"
+        " WHERE tag = ?", (tag,))) for tag in ("main", "measure")}
+    conn.close()
+    assert fitness["main"] == fitness["measure"]
+    assert counts["measure"] == counts["main"] == 16
+    # float32 behaviours: pixels 5 frames x 16 x 16 x RGB; features 3 margins + 2 x 3 troops
+    assert lengths["main"] == 4 * 5 * 16 * 16 * 3 and lengths["measure"] == 4 * (3 + 6)
+
+
 def test_the_joint_tournament_tests_every_pair_of_arms_per_matchup(smoke):
     findings = json.loads((smoke["root"] / "report" / "findings.json").read_text())
     elo = findings["findings"]["elo.top"]["values"]
     assert set(elo) == {"fields-3", "fields-5"}
     for m in elo.values():
-        # 3 arms x 2 seeds x top 3 of each side: 6 picks an arm, 18 x 18 duels
-        assert m["duels"] == 18 * 18
+        # 4 arms x 2 seeds x top 3 of each side: 6 picks a side and arm, 24 x 24 duels
+        assert m["duels"] == 24 * 24
         assert {a: v["n"] for a, v in m["elo"].items()} == {"game": 12, "mtmb-me": 12,
-                                                            "random": 12}
+                                                            "random": 12, "pixels": 12}
         assert [(t["a"], t["b"]) for t in m["mann_whitney"]] == [
-            ("game", "mtmb-me"), ("game", "random"), ("mtmb-me", "random")]
+            ("game", "mtmb-me"), ("game", "random"), ("game", "pixels"),
+            ("mtmb-me", "random"), ("mtmb-me", "pixels"), ("random", "pixels")]
         for t in m["mann_whitney"]:
-            assert t["p_corrected"] == pytest.approx(min(1.0, 3 * t["p"]))
+            assert t["p_corrected"] == pytest.approx(min(1.0, 6 * t["p"]))
     robust = findings["findings"]["seed_robustness"]["values"]
     assert set(robust) == {"fields-3", "fields-5"} and robust["fields-3"]["seed"] == 7
 
@@ -216,8 +243,8 @@ def test_a_failing_run_is_one_line_and_the_others_go_on(tmp_path, monkeypatch):
     lines = []
     results = run_study(study, "smoke", tmp_path / "s", executor="serial", say=lines.append,
                         only=lambda spec: spec.matchup.name == "fields-3")
-    assert [r.status for r in results] == ["ran"] * 4 + ["failed", "ran"]
-    assert ("[5/12] random--fields-3--seed-0: failed: RuntimeError: a plugin's bug with a "
+    assert [r.status for r in results] == ["ran"] * 4 + ["failed"] + ["ran"] * 3
+    assert ("[5/16] random--fields-3--seed-0: failed: RuntimeError: a plugin's bug with a "
             "second line") in lines
     assert studies  # the package is importable as plugins import it
 
@@ -244,9 +271,9 @@ def test_study_list_shows_arms_and_work_per_scale():
     result = invoke("study", "list", "--json")
     assert result.exit_code == 0, result.output
     (item,) = [s for s in json.loads(result.output) if s["name"] == "blotto-variants"]
-    assert [a["label"] for a in item["arms"]] == ["GAME", "MTMB-ME", "Random"]
+    assert [a["label"] for a in item["arms"]] == ["GAME", "MTMB-ME", "Random", "GAME (pixels)"]
     smoke = item["scales"]["smoke"]
-    # 12 runs; GAME: 2 generations x 60; MTMB-ME: 2 sides x (2 x 60 // 2); Random as GAME
-    assert smoke["runs"] == 12 and smoke["evaluations"] == 2 * 2 * (120 + 120 + 120)
-    # analysis: GAME and Random 4 x 4 tasks (one generation each side), MTMB-ME 4 x 4
-    assert smoke["analysis_duels"] == 12 * 16
+    # 16 runs; GAME: 2 generations x 60; MTMB-ME: 2 sides x (2 x 60 // 2); the others as GAME
+    assert smoke["runs"] == 16 and smoke["evaluations"] == 2 * 2 * (4 * 120)
+    # analysis: 4 x 4 tasks (one generation of each side) in every run
+    assert smoke["analysis_duels"] == 16 * 16

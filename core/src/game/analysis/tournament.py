@@ -11,7 +11,7 @@ names each tournament: ``main`` is played with the run's own duel seed, ``seed-N
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import attrs
@@ -131,7 +131,8 @@ def sides(store: RunStore, generations: Sequence[int]) -> tuple[dict[int, list[i
 
 def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str = "main",
          seed: int | None = None, executor: str = "serial", workers: int | None = None,
-         reporter: Reporter | None = None, batch: int = 256) -> Tournament:
+         reporter: Reporter | None = None, batch: int = 256,
+         descriptor: tuple[str, Mapping[str, Any]] | None = None) -> Tournament:
     """Play (or finish) the tournament ``tag`` between the chosen generations and return it.
 
     Args:
@@ -144,8 +145,15 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
         executor, workers: how duels are evaluated.
         reporter: progress (the CLI shows a bar).
         batch: duels per stored batch.
+        descriptor: describe the duels with this descriptor (its name and options) instead
+            of the run's, e.g. a study measuring every arm in one behaviour space; the run's
+            own duels (described with its descriptor) are then never copied.
     """
     config = run_config(store)
+    if descriptor is not None:
+        config = attrs.evolve(config, components={**config.components,
+                                                  "descriptor": descriptor[0]},
+                              descriptor=dict(descriptor[1]))
     generations = list(generations) if generations is not None else schedule_defaults(config)
     red, blue = sides(store, generations)
     red_ids = list(dict.fromkeys(i for g in sorted(red) for i in red[g]))
@@ -155,7 +163,8 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
         "SELECT red_id, blue_id FROM analysis_duels WHERE tag = ?", (tag,))}
     if seed is None or seed == config.duel_seed:
         seed = config.duel_seed
-        _copy_run_duels(store, tag, set(red_ids), set(blue_ids), done)
+        if descriptor is None:
+            _copy_run_duels(store, tag, set(red_ids), set(blue_ids), done)
     todo = [(r, b) for r in red_ids for b in blue_ids if (r, b) not in done]
     reporter = reporter or Reporter()
     total = len(red_ids) * len(blue_ids)

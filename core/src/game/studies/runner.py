@@ -16,6 +16,7 @@ scale) is refused in one line before anything is written.
 from __future__ import annotations
 
 import json
+import sqlite3
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -24,10 +25,11 @@ from typing import Any
 import attrs
 
 from ..analysis.pipeline import analyze, stored
+from ..analysis.tournament import load, play, sides
 from ..api import start
 from ..coevolution import Game
 from ..config import RunConfig, nest_sets, resolve
-from ..errors import ConfigError, GameError, StoreError, one_line
+from ..errors import AnalysisError, ConfigError, GameError, StoreError, one_line
 from ..model import RED
 from ..plugins import registry
 from ..schedule import schedule
@@ -36,6 +38,10 @@ from .model import RunSpec, Study
 
 #: the study's own file in its directory
 STUDY_FILE = "study.json"
+#: the tournament (in each run's ``analysis_duels``) of a run whose descriptor is not the
+#: study's first arm's, described with that one: the joint measures put every arm on one
+#: plane (the paper measures GAME-SO (Positions) and (Handcrafted) in the VEM's space)
+MEASURE_TAG = "measure"
 
 
 @attrs.frozen
@@ -139,6 +145,7 @@ def run_study(study: Study, scale: str, root: str | Path, *, seeds: int | None =
     registry().get("executors", executor)
     configs = [run_config_of(spec, study) for spec in specs]  # every setting checked first
     robustness = study.scale(scale).options.get("robustness_seed")
+    measure = measure_descriptor(configs[0])
     write_study_file(root, study, scale, n_seeds)
     results = []
     for k, (spec, config) in enumerate(zip(specs, configs, strict=True)):
@@ -150,8 +157,9 @@ def run_study(study: Study, scale: str, root: str | Path, *, seeds: int | None =
         seed = robustness if (spec.arm.name == study.robustness_arm and spec.replication == 0
                               ) else None
         try:
-            status = _one(path, config, label, seed, executor, workers,
-                          dict(executor_options or {}), say, reporter)
+            status = _one(path, config, label, seed,
+                          None if measure_descriptor(config) == measure else measure,
+                          executor, workers, dict(executor_options or {}), say, reporter)
         except GameError as exc:
             say(f"{label}: failed: {one_line(exc)}")
             results.append(RunResult(spec, path, "failed", one_line(exc),
@@ -171,10 +179,18 @@ def run_study(study: Study, scale: str, root: str | Path, *, seeds: int | None =
     return results
 
 
+def measure_descriptor(config: RunConfig) -> tuple[str, dict[str, Any]]:
+    """A run's descriptor as (name, options): the study's first run's is the one every run's
+    tournament is also described with for the joint measures (:data:`MEASURE_TAG`)."""
+    return (str(config.components["descriptor"]), dict(config.descriptor))
+
+
 def _one(path: Path, config: RunConfig, label: str, robustness_seed: int | None,
-         executor: str, workers: int | None, options: dict[str, Any],
-         say: Callable[[str], None], reporter: Callable[[RunConfig], Any] | None) -> str:
-    """Run, resume or skip one run, then analyse it; ``done`` or ``ran``."""
+         measure: tuple[str, dict[str, Any]] | None, executor: str, workers: int | None,
+         options: dict[str, Any], say: Callable[[str], None],
+         reporter: Callable[[RunConfig], Any] | None) -> str:
+    """Run, resume or skip one run, then analyse it (and with ``measure``, describe its
+    tournament again with that descriptor); ``done`` or ``ran``."""
     exists = (path / FILENAME).exists()
     if exists:
         with RunStore.open(path, mode="read") as store:
@@ -182,7 +198,7 @@ def _one(path: Path, config: RunConfig, label: str, robustness_seed: int | None,
                 raise ConfigError(f"{path} holds a run of other settings than this study's "
                                   "(the study changed?); move it away to run it afresh")
             finished = store.meta_or("status", None) == "done"
-            analysed = _analysed(store, robustness_seed)
+            analysed = _analysed(store, robustness_seed) and _measured(store, measure)
         if finished and analysed:
             say(f"{label}: done")
             return "done"
@@ -211,7 +227,28 @@ def _one(path: Path, config: RunConfig, label: str, robustness_seed: int | None,
                    else "") + ")")
             analyze(store, executor=executor, workers=workers,
                     robustness_seed=robustness_seed)
+        if not _measured(store, measure):
+            assert measure is not None
+            say(f"{label}: describing its tournament with the study's descriptor "
+                f"{measure[0]!r} (the joint measures)")
+            play(store, tag=MEASURE_TAG, descriptor=measure, executor=executor,
+                 workers=workers)
     return "ran"
+
+
+def _measured(store: RunStore, measure: tuple[str, dict[str, Any]] | None) -> bool:
+    """Whether the run needs no :data:`MEASURE_TAG` tournament, or has it complete."""
+    if measure is None:
+        return True
+    a = stored(store)
+    if a is None:
+        return False
+    try:
+        load(store, MEASURE_TAG, *sides(store, sorted({*a.generations.red,
+                                                        *a.generations.blue})))
+    except (AnalysisError, StoreError, sqlite3.Error):
+        return False
+    return True
 
 
 def _analysed(store: RunStore, robustness_seed: int | None) -> bool:

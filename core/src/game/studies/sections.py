@@ -6,7 +6,8 @@
   "the median, and the shaded area the min and max" over replications;
 - :func:`joint_coverage`: coverage and QD-score on "a single 2D PCA projection for all the
   behaviors of the intergenerational tournaments for all replications", 100 x 100, cumulative
-  over generations, with one PCA panel per arm and replication;
+  over generations, with one PCA panel per arm and replication (arms of another descriptor,
+  e.g. GAME-SO (Positions), measured on their tournament described with the first arm's);
 - :func:`joint_elo`: "select the best 10 solutions from each side for each run of each
   variant, perform a round-robin tournament, and compute the ELO score", Mann-Whitney U tests
   with Bonferroni correction between arms;
@@ -20,6 +21,7 @@ writes its figures as PNG and SVG, its numbers as CSV, and its comparisons as fi
 
 from __future__ import annotations
 
+import sqlite3
 from collections.abc import Callable
 from typing import Any
 
@@ -30,13 +32,14 @@ from ..analysis.points import duel_points
 from ..analysis.report.page import Section, esc, note
 from ..analysis.report.plots import SIDE_COLOURS, figure
 from ..analysis.results import Grid
-from ..analysis.tournament import load, run_config, scores, sides
+from ..analysis.tournament import AnalysisError, load, run_config, scores, sides
 from ..config import build
 from ..model import BLUE, RED, SIDES
 from ..plugins import registry
 from .context import StudyContext, StudyRun
 from .model import StudyMatchup
 from .play import round_robin, top_tasks
+from .runner import MEASURE_TAG, measure_descriptor
 from .stats import Band, band, mann_whitney
 
 #: the per-run measures :func:`measures` draws: name -> (label, what the paper calls it)
@@ -179,9 +182,10 @@ def _measure(run: StudyRun, name: str, side: str) -> dict[int, float] | None:
 def joint_coverage(ctx: StudyContext) -> Section | None:
     """Coverage and QD-score of every run on one plane per match-up (a PCA over all runs'
     tournament behaviours, 100 x 100 cells; a 2-D descriptor's min-max plane), per generation
-    and cumulative, as bands per arm; and one panel of points per run. Arms of another
-    descriptor than the study's first arm are measured on a plane of their own (their
-    behaviours are of another space) and marked so."""
+    and cumulative, as bands per arm; and one panel of points per run. A run of another
+    descriptor than the study's first arm is measured on its tournament described again
+    with the first arm's (``game study run`` makes it); without it, on a plane of its own,
+    marked so."""
     anchor, title = "joint-coverage", "Coverage and QD-score on one plane"
     parts, rows, values = [], [], {}
     bins = int(ctx.options.get("bins", 100))
@@ -191,14 +195,22 @@ def joint_coverage(ctx: StudyContext) -> Section | None:
         if not groups:
             continue
         measured: dict[str, list[tuple[StudyRun, Any, np.ndarray]]] = {}
-        for descriptor, runs in groups.items():
+        for descriptor, tagged in groups.items():
+            runs = [r for r, _ in tagged]
             ctx.say(f"study report: one plane over {len(runs)} runs ({descriptor})")
             config = run_config(runs[0].store)  # type: ignore[arg-type]
             desc = build(config).descriptor
             domain = registry().get("domains", config.plugin)
-            tournaments = [load(r.store, "main", *_sides_of(r)) for r in runs]
+            tournaments = [load(r.store, tag, *_sides_of(r)) for r, tag in tagged]
             plane = duel_points(list(zip([r.store for r in runs], tournaments, strict=True)),
                                 desc)
+            described = [r.arm.title for r, tag in tagged if tag == MEASURE_TAG]
+            if described:
+                parts.append(note(f"{esc(', '.join(sorted(set(described))))}: the "
+                                  "tournament described again with "
+                                  f"<code>{esc(descriptor)}</code> (the first arm's "
+                                  "descriptor), so that every arm is on one plane, as the "
+                                  "paper measures them."))
             grid = Grid.of(plane.pca, bins, bin_size, False)
             for k, (r, t) in enumerate(zip(runs, tournaments, strict=True)):
                 sm = side_measures(t, scores(t, domain), plane.sides(k), grid)
@@ -210,7 +222,7 @@ def joint_coverage(ctx: StudyContext) -> Section | None:
                                   f"{100 * ratio[0]:.1f}% and {100 * ratio[1]:.1f}% of the "
                                   "variance (the paper's: 22% and 10% for Parabellum)."))
         main = next(iter(groups))
-        own = {r.arm.name for d, rs in groups.items() if d != main for r in rs}
+        own = {r.arm.name for d, rs in groups.items() if d != main for r, _ in rs}
         fig = figure(9.0, 5.6)
         axes = fig.subplots(2, 2, squeeze=False)
         per: dict[str, Any] = {}
@@ -257,15 +269,35 @@ def joint_coverage(ctx: StudyContext) -> Section | None:
         f"Numbers: <a href=\"{esc(csv)}\">{esc(csv)}</a>."))
 
 
-def _by_descriptor(ctx: StudyContext, m: StudyMatchup) -> dict[str, list[StudyRun]]:
-    """The usable runs of a match-up grouped by descriptor, the first arm's group first."""
-    groups: dict[str, list[StudyRun]] = {}
+def _by_descriptor(ctx: StudyContext, m: StudyMatchup
+                   ) -> dict[str, list[tuple[StudyRun, str]]]:
+    """The usable runs of a match-up with the tag of their tournament to measure, grouped by
+    the descriptor of its behaviours: the first arm's group first. A run of another
+    descriptor joins it with its tournament described again with the first arm's
+    (:data:`~game.studies.runner.MEASURE_TAG`, made by ``game study run``); without that
+    tournament it forms a group of its own descriptor."""
+    groups: dict[str, list[tuple[StudyRun, str]]] = {}
+    main: tuple[str, dict[str, Any]] | None = None
     for runs in ctx.by_arm(m).values():
         for r in runs:
             assert r.store is not None
-            name = str(r.store.meta("config")["components"].get("descriptor"))
-            groups.setdefault(name, []).append(r)
+            mine = measure_descriptor(run_config(r.store))
+            main = main or mine
+            if mine == main:
+                groups.setdefault(main[0], []).append((r, "main"))
+            elif _has_tournament(r, MEASURE_TAG):
+                groups.setdefault(main[0], []).append((r, MEASURE_TAG))
+            else:
+                groups.setdefault(mine[0], []).append((r, "main"))
     return groups
+
+
+def _has_tournament(run: StudyRun, tag: str) -> bool:
+    try:
+        load(run.store, tag, *_sides_of(run))
+    except (AnalysisError, sqlite3.Error):
+        return False
+    return True
 
 
 def _sides_of(run: StudyRun) -> tuple[Any, Any]:

@@ -19,6 +19,9 @@ STUDY = Study(
         Arm("mtmb-me", "MTMB-ME", presets=("mtmb-me",),
             help="one-sided MTMB-ME with the same total evaluations"),
         Arm("random", "Random", presets=("random",), help="random solutions only"),
+        Arm("pixels", "GAME (pixels)", settings={"components.descriptor": "pixels"},
+            help="GAME with the pooled frames as behaviours instead of the duel's features "
+                 "(a descriptor swap, as the paper's GAME-SO (Positions))"),
     ),
     matchups=(
         StudyMatchup("fields-3", "3 battlefields", {"domain.fields": 3}),
