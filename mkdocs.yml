@@ -22,6 +22,7 @@ nav:
       - Running GAME: guides/running.md
       - Variants and baselines: guides/variants.md
       - Analysing runs: guides/analysis.md
+      - Reproducing the paper: guides/studies.md
       - Vision embedding descriptors: guides/vem.md
       - Running on a cluster: guides/dask.md
       - The run store: guides/store.md
@@ -47,6 +48,7 @@ nav:
       - Runs: reference/runs.md
       - Commands: reference/commands.md
       - game.testing: reference/testing.md
+      - game.studies: reference/studies.md
 
 validation:
   omitted_files: warn

@@ -28,6 +28,7 @@ log = logging.getLogger("mkdocs.hooks.game")
 LINKS = {
     "#vision-embedding-descriptors-game-clip": "guides/vem.md",
     "#reliability": "guides/reliability.md",
+    "#reproducing-the-paper": "guides/studies.md",
     "examples/blotto": "tutorial.md",
     "plugins/wrestling": "domains/wrestling.md",
     "plugins/parabellum": "domains/parabellum.md",
