@@ -258,7 +258,8 @@ def joint_coverage(ctx: StudyContext) -> Section | None:
     ctx.finding("coverage.final", section=anchor, values=values,
                 paper="coverage and QD-score on one 2D PCA of all variants' tournament "
                       "behaviours, 100x100 grid, cumulative through generations (Parabellum "
-                      "Fig. 5c-d; Wrestling Fig. \"visual diversity through generations\")",
+                      "\"Variants and ablations comparisons\" c-d; Wrestling \"Wrestling visual "
+                      "diversity through generations\")",
                 claim="GAME leads to higher coverage than GAME-CVT and Random, but lower than "
                       "MTMB-ME (Wrestling); GAME requires the VEM to reach the highest "
                       "diversity and QD-Score (Parabellum)")
@@ -403,8 +404,8 @@ def joint_elo(ctx: StudyContext) -> Section | None:
     table = ctx.table("joint-elo-tests", ["match-up", "arm A", "arm B", "median A", "median B",
                                           "U", "p", "p (Bonferroni)", ""], test_rows)
     ctx.finding("elo.top", section=anchor, values=values,
-                paper="Tournament ELO score between each replication's 10 best solutions "
-                      "(Parabellum Fig. 7; Wrestling Fig. \"best morphologies' quality\")",
+                paper="\"Tournament ELO score between each replication's 10 best solutions\" "
+                      "(Parabellum); \"Wrestling best morphologies' quality\"",
                 claim="GAME-SO is significantly better than all variants but Quality-only "
                       "(p < 0.001, Mann-Whitney U, Bonferroni) (Parabellum); GAME and GAME-CVT "
                       "find better morphologies than MTMB-ME and Random (p < 0.001) (Wrestling)")
