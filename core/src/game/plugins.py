@@ -127,15 +127,17 @@ FIRST_PARTY: tuple[FirstParty, ...] = (
     FirstParty("game-wrestling", "plugins/wrestling", {
         **dict.fromkeys(("domains", "search_spaces", "variations", "evaluators", "renderers"),
                         ("wrestling",)),
-        "descriptors": ("positions", "handcrafted")}),
+        "descriptors": ("positions", "handcrafted"), "studies": ("wrestling-variants",)}),
     FirstParty("game-parabellum", "plugins/parabellum", {
         **dict.fromkeys(("domains", "search_spaces", "variations", "evaluators", "renderers"),
                         ("parabellum",)),
-        "descriptors": ("parabellum-positions", "parabellum-handcrafted")}),
+        "descriptors": ("parabellum-positions", "parabellum-handcrafted"),
+        "studies": ("parabellum-variants",), "report_sections": ("atomic-usage",)}),
     FirstParty("game-hearthbreaker", "plugins/hearthbreaker", {
         **dict.fromkeys(("domains", "search_spaces", "variations", "evaluators"),
                         ("hearthbreaker",)),
-        "descriptors": ("mana",)}),
+        "descriptors": ("mana",), "studies": ("hearthbreaker-game-vs-me",),
+        "report_sections": ("vs-starting",)}),
     FirstParty("game-clip", "plugins/clip_descriptor",
                {"descriptors": ("clip", "efficientnet-lite0")}),
 )
