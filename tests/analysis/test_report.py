@@ -14,7 +14,8 @@ from game.store import RunStore
 from game.testing import make_run as run_blotto
 from PIL import Image
 
-SECTIONS = ("run", "elo", "coverage", "novelty", "pca", "archive", "lineage", "duels")
+SECTIONS = ("run", "elo", "generations", "coverage", "novelty", "pca", "archive", "lineage",
+            "duels")
 
 
 def make_run(directory, **overrides):

@@ -13,7 +13,8 @@ from game.store import RunStore
 from game.testing import make_run
 
 #: what each section of the list is, in the page's order
-EXPECTED = [("run", "Run"), ("elo", "Elo"), ("coverage", "Coverage and QD-score"),
+EXPECTED = [("run", "Run"), ("elo", "Elo"), ("generations", "Red against Blue generations"),
+            ("coverage", "Coverage and QD-score"),
             ("novelty", "Open-endedness and size"), ("pca", "Behaviour space"),
             ("archive", "Archive"), ("lineage", "Lineage"), ("duels", "Duels"),
             ("compare", "Comparison")]
@@ -130,11 +131,11 @@ def test_without_an_analysis_the_measure_sections_say_why(tmp_path, monkeypatch)
         assert ctx.analysis is None and "both sides" in ctx.analyses[0].error
         made = [f(ctx) for f in SECTIONS]
         assert made[-1] is None
-        for m in made[1:5]:
+        for m in made[1:6]:  # Elo, generations, coverage, novelty, behaviour space
             assert m.html.startswith('<p class="note">Not available: this run cannot be '
                                      "analysed here (the tournament needs generations of both "
                                      "sides)")
         # the lineage falls back on the tournament's fitness
-        assert "the best mean fitness" in made[6].html
+        assert "the best mean fitness" in made[7].html
     finally:
         store.close()

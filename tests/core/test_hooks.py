@@ -237,6 +237,32 @@ def test_hook_register_loggers(extra, tmp_path):
     assert (end.generation, end.side, end.evaluations, end.duels) == (1, "red", 50, 100)
 
 
+def test_hook_register_report_sections(extra, tmp_path):
+    from game.studies import Section, esc
+
+    class P:
+        @hookimpl
+        def register_report_sections(register):
+            def tasks_section(ctx):
+                gens = ctx.store.generation_rows()
+                return Section("tasks", "Tasks", f"<p>{esc(len(gens))} generations</p>")
+
+            register("tasks", tasks_section, help="generations of the run")
+
+    reg = extra(P, "sections-plugin")
+    assert reg.get("report_sections", "tasks").plugin == "sections-plugin"
+    from game import cli as cli_module
+
+    run, page = tmp_path / "r", tmp_path / "site" / "index.html"
+    for args in (["run", "--plugin", "blotto", "--executor", "serial", "--quiet", "--out",
+                  str(run), "--set", "n_gen=1", "--set", "budget=20", "--set", "batch_size=10"],
+                 ["report", str(run), "--out", str(page), "--videos", "0", "--quiet"]):
+        result = CliRunner().invoke(cli_module.cli, args)
+        assert result.exit_code == 0, result.output
+    raw = page.read_text()
+    assert '<section id="tasks"><h2>Tasks</h2><p>2 generations</p></section>' in raw
+
+
 def test_hook_register_commands(extra):
     class P:
         @hookimpl

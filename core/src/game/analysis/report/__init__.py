@@ -10,9 +10,23 @@ rules).
 The page is :data:`SECTIONS`, in order: each is a function of the :class:`ReportContext`
 (the runs, their analyses, the options) that returns a :class:`Section` (anchor, title,
 HTML), or None when it has nothing to show (the comparison without ``--compare``). Each
-section's module says what it shows: :mod:`.run`, :mod:`.elo`, :mod:`.coverage`,
-:mod:`.novelty`, :mod:`.pca`, :mod:`.archive`, :mod:`.lineage`, :mod:`.duels`,
-:mod:`.compare`. Adding a section is one module and one line in :data:`SECTIONS`.
+section's module says what it shows: :mod:`.run`, :mod:`.elo`, :mod:`.generations`,
+:mod:`.coverage`, :mod:`.novelty`, :mod:`.pca`, :mod:`.archive`, :mod:`.lineage`,
+:mod:`.duels`, :mod:`.compare`. Adding a section is one module and one line in
+:data:`SECTIONS`.
+
+Every figure is written as PNG (shown) and SVG, and the numbers it plots as CSV, all linked
+under it: the per-generation curves one row per run, side and generation (:mod:`.curves`),
+the scatter its points, the heat maps their cells. With ``--compare``, runs whose settings
+differ only in the seed form a variant (:func:`game.analysis.compare.variant_of`); when a
+variant has more than one run, the measure plots draw per variant the median over its runs
+and the band between their min and max, as the paper draws replications.
+
+A plugin adds sections with the ``register_report_sections`` hook:
+``register(name, section, help="")``, where ``section`` is a function of the
+:class:`ReportContext` returning a :class:`Section` or None (as the core's). They follow the
+core's, in the order of their names (:func:`plugin_sections`); one that raises shows a note
+naming it and its error in one line, and the rest of the report is still written.
 
 The numbers come from :func:`game.analysis.analyze`; a run that has not been analysed yet is
 analysed first (serially, unless told otherwise).
@@ -24,7 +38,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ...errors import ReportError
+from ...errors import ReportError, one_line
+from ...plugins import registry
 from ...store import RunStore
 from ..replay import EXTRA_HINT
 from .archive import archive_section
@@ -33,13 +48,16 @@ from .context import ReportContext
 from .coverage import coverage_section
 from .duels import duels_section
 from .elo import elo_section
+from .generations import generations_section
 from .lineage import lineage_section
 from .novelty import novelty_section
 from .page import (
     MANIFEST,
     Section,
     Written,
+    esc,
     listed_files,
+    note,
     page,
     page_path,
     remove_listed,
@@ -50,12 +68,13 @@ from .pca import pca_section
 from .run import run_section
 
 __all__ = ["MANIFEST", "SECTIONS", "ReportContext", "ReportError", "Section", "build_report",
-           "listed_files", "page_path", "remove_listed"]
+           "listed_files", "page_path", "plugin_sections", "remove_listed"]
 
 #: the page's sections, in the order it shows them
 SECTIONS: list[Callable[[ReportContext], Section | None]] = [
     run_section,
     elo_section,
+    generations_section,
     coverage_section,
     novelty_section,
     pca_section,
@@ -64,6 +83,27 @@ SECTIONS: list[Callable[[ReportContext], Section | None]] = [
     duels_section,
     compare_section,
 ]
+
+
+def plugin_sections(ctx: ReportContext) -> list[Section]:
+    """The sections plugins registered (``register_report_sections``), in the order of their
+    names, each made for ``ctx``; one that raises, or returns something else than a
+    :class:`Section` or None, becomes a section with a note that names it and says why."""
+    reg = registry()
+    made = []
+    for name in reg.names("report_sections"):
+        label = reg.label("report_sections", name)
+        try:
+            section = reg.get("report_sections", name).factory(ctx)
+            if section is not None and not isinstance(section, Section):
+                raise TypeError(f"it returned {type(section).__name__}, not a Section or None")
+        except Exception as exc:  # noqa: BLE001 - a plugin's bug must not cost the report
+            made.append(Section(f"plugin-{name}", name, note(
+                f"The {esc(label)} failed: {esc(type(exc).__name__)}: {esc(one_line(exc))}")))
+            continue
+        if section is not None:
+            made.append(section)
+    return made
 
 
 def build_report(store: RunStore, out: str | Path | None = None,
@@ -83,10 +123,11 @@ def build_report(store: RunStore, out: str | Path | None = None,
         progress: called with a line of text before each slow step.
 
     Returns:
-        The path of the page; its images (PNG) and videos (GIF) are beside it, and its
-        manifest :data:`MANIFEST`, which lists every file the report wrote. The files an
-        earlier report's manifest lists are removed first (plain files inside the folder,
-        ending in .html, .htm, .png or .gif); nothing else in the folder is touched.
+        The path of the page; its figures (PNG and SVG), their numbers (CSV) and videos (GIF)
+        are beside it, and its manifest :data:`MANIFEST`, which lists every file the report
+        wrote. The files an earlier report's manifest lists are removed first (plain files
+        inside the folder, ending in .html, .htm, .png, .svg, .csv or .gif); nothing else in
+        the folder is touched.
 
     Raises:
         ReportError: missing report extra, unusable output path.
@@ -109,6 +150,7 @@ def build_report(store: RunStore, out: str | Path | None = None,
                                   workers=workers, reporter=reporter, say=progress,
                                   written=written)
         sections = [s for s in (section(ctx) for section in SECTIONS) if s is not None]
+        sections += plugin_sections(ctx)
         written.add(path.name)
         write_text(path, page(store, sections))
     finally:

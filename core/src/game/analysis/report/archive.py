@@ -1,5 +1,6 @@
 """Section **Archive** (2-D descriptors): the last generation of each side's elites, binned on
-the descriptor, coloured by the best fitness of each bin."""
+the descriptor, coloured by the best fitness of each bin; the bins as CSV (``archive.csv``:
+one row per bin of each side's map, empty ones too, its range on the plot's x and y axes)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import numpy as np
 from ...model import BLUE, RED
 from ..points import plane_labels, run_descriptor
 from .context import ReportContext
-from .page import Section, esc, img, note
+from .page import Section, esc, figure_html, note, write_csv
 from .plots import cmap, figure, save
 
 ARCHIVE_BINS = 20
@@ -45,6 +46,8 @@ def _content(ctx: ReportContext) -> str:
     fig = figure(4.8 * len(sides), 4.2)
     axes = np.atleast_1d(fig.subplots(1, len(sides)))
     texts = []
+    rows = []
+    edges = [np.linspace(lo[d], hi[d], ARCHIVE_BINS + 1) for d in (0, 1)]
     for ax, side in zip(axes, sides, strict=True):
         g = last[side]
         elites = store.elites(g)
@@ -52,9 +55,14 @@ def _content(ctx: ReportContext) -> str:
         fit = np.array([e.fitness for e in elites])
         cell = np.clip(((b - lo) / (hi - lo) * ARCHIVE_BINS).astype(int), 0, ARCHIVE_BINS - 1)
         grid = np.full((ARCHIVE_BINS, ARCHIVE_BINS), np.nan)
+        count = np.zeros((ARCHIVE_BINS, ARCHIVE_BINS), dtype=int)
         for (i, j), f in zip(cell, fit, strict=True):
+            count[j, i] += 1
             if not f <= grid[j, i]:  # NaN (empty) or better
                 grid[j, i] = f
+        rows += [[side, g, i, j, edges[0][i], edges[0][i + 1], edges[1][j], edges[1][j + 1],
+                  count[j, i], grid[j, i]]
+                 for j in range(ARCHIVE_BINS) for i in range(ARCHIVE_BINS)]
         im = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto",
                        extent=(lo[0], hi[0], lo[1], hi[1]),
                        cmap=cmap(side))
@@ -67,7 +75,10 @@ def _content(ctx: ReportContext) -> str:
                      f"{len({e.task for e in elites})} tasks fill {filled} of "
                      f"{ARCHIVE_BINS * ARCHIVE_BINS} bins")
     name = save(fig, ctx.written, "archive.png")
-    return (img(name, "archive heat map")
+    data = write_csv(ctx.written, "archive.csv", [
+        "side", "generation", "column", "row", "x_from", "x_to", "y_from", "y_to", "elites",
+        "best_fitness"], rows)
+    return (figure_html(name, "archive heat map", data)
             + note("The final elites of the last generation of each side (all tasks' "
                    f"archives together), binned on a {ARCHIVE_BINS}&times;{ARCHIVE_BINS} grid "
                    "over the range of every elite of the run; colour is the best fitness in "

@@ -1,6 +1,9 @@
 """Section **Comparison** (with ``--compare``): each run's own analysis side by side, and the
-round-robin of their best solutions (:func:`game.analysis.compare.compare`). The other runs'
-curves are in the measure sections' plots, beside this one's."""
+round-robin of their best solutions (:func:`game.analysis.compare.compare`): its Elo per run
+(a box plot, its values as ``compare-elo.csv``) and the Mann-Whitney U tests between variants
+with the paper's significance stars on the Bonferroni-corrected p
+(:func:`game.studies.stats.stars`). The other runs' curves are in the measure sections' plots,
+beside this one's (or their variants' bands)."""
 
 from __future__ import annotations
 
@@ -9,12 +12,18 @@ from typing import Any
 import numpy as np
 
 from ...model import BLUE, RED
+from ...studies.stats import stars
 from ..compare import compare
 from ..results import Analysis, Comparison
 from ..tournament import AnalysisError
 from .context import ReportContext
-from .page import Section, esc, img, note, num
-from .plots import Curve, figure, save
+from .curves import Curve
+from .page import Section, esc, figure_html, note, num, write_csv
+from .plots import figure, save
+
+#: the legend of the stars, as the paper's captions write it
+STARS = ("Significance for Mann&ndash;Whitney U test (on the Bonferroni-corrected p): "
+         "* = p &lt; 0.05, ** = p &lt; 0.01, *** = p &lt; 0.001, and ns = not significant.")
 
 #: the final values of each run's own analysis in the table: (curve, format)
 FINAL = (Curve("Elo", lambda a: a.elo), Curve("coverage", lambda a: a.coverage),
@@ -57,11 +66,13 @@ def _own_analyses(ctx: ReportContext) -> str:
             [0, *analysis.generations.red, *analysis.generations.blue])
         body.append(f"<tr><td>{esc(name)}</td><td>{esc(diff or 'none')}</td>"
                     f"<td>{n}</td><td>{cells[0]}</td><td>{cells[1]}</td><td>{cells[2]}</td></tr>")
+    where = ("The curves of every variant are in the plots above (the median of its runs, "
+             "shaded between their min and max)" if ctx.replicated else
+             "The curves of every run are in the plots above, this run first (thicker line)")
     return ("<h3>Each run's own analysis</h3><table>" + head + "".join(body) + "</table>"
-            + note("The curves of every run are in the plots above, this run first (thicker "
-                   "line). These numbers come from each run's own analysis: its Elo is relative "
-                   "to its own tournament and its PCA is its own, so compare trends here and "
-                   "the round-robin below for quality."))
+            + note(f"{where}. These numbers come from each run's own analysis: its Elo is "
+                   "relative to its own tournament and its PCA is its own, so compare trends "
+                   "here and the round-robin below for quality."))
 
 
 def _round_robin(ctx: ReportContext, result: Comparison) -> str:
@@ -80,6 +91,10 @@ def _round_robin(ctx: ReportContext, result: Comparison) -> str:
     ax.grid(alpha=0.3, axis="y")
     name = save(fig, ctx.written, "compare-elo.png")
     one_variant = len(result.variants) == 1
+    variant = {run: v.label for v in result.variants for run in v.runs}
+    data = write_csv(ctx.written, "compare-elo.csv", ["run", "variant", "pick", "elo"],
+                     [[n, variant.get(n), k, v] for n in names
+                      for k, v in enumerate(elo[n], start=1)])
     rows = "".join(
         f"<tr><td>{esc(r.run)}</td>"
         f"<td>{'one variant' if one_variant else esc(r.variant)}</td>"
@@ -91,14 +106,17 @@ def _round_robin(ctx: ReportContext, result: Comparison) -> str:
              "<th>coverage red / blue</th><th>QD-score red / blue</th></tr>" + rows + "</table>")
     tests = "".join(
         f"<tr><td>{esc(t.a)}</td><td>{esc(t.b)}</td><td>{t.u:.1f}</td>"
-        f"<td>{t.p:.3g}</td><td>{t.p_bonferroni:.3g}</td></tr>"
+        f"<td>{t.p:.3g}</td><td>{t.p_bonferroni:.3g}</td>"
+        f"<td>{esc(stars(t.p_bonferroni))}</td></tr>"
         for t in result.mann_whitney)
     tests = ("<table><tr><th>variant</th><th>against</th><th>U</th><th>p</th>"
-             "<th>p (Bonferroni)</th></tr>" + tests + "</table>") if tests else note(
+             "<th>p (Bonferroni)</th><th>significance</th></tr>" + tests + "</table>"
+             + note(STARS)) if tests else note(
         "All runs are one variant (they differ only in their seeds): no test between variants.")
     ratio = result.pca.ratio if result.pca is not None else ()
     pca = ", ".join(f"{100 * v:.0f}%" for v in ratio)
-    return ("<h3>Round-robin of the best solutions</h3>" + img(name, "round-robin Elo per run")
+    return ("<h3>Round-robin of the best solutions</h3>"
+            + figure_html(name, "round-robin Elo per run", data)
             + note(f"The {result.top} best solutions of each side of each run (by Elo in "
                    "their own run) in one round-robin, as the paper's quality measure; Elo over "
                    "that round-robin. Coverage and QD-score below are averaged over "

@@ -1,7 +1,9 @@
-"""What every section of the report reads: :class:`ReportContext`."""
+"""What every section of the report reads: :class:`ReportContext`, with the runs' variants
+(:class:`Variant`, :func:`variants_of`)."""
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -11,6 +13,7 @@ import attrs
 from ...config import ConfigError
 from ...plugins import PluginError
 from ...store import RunStore
+from ..compare import variant_of
 from ..pipeline import analyze, stored
 from ..results import Analysis
 from ..tournament import AnalysisError
@@ -53,6 +56,39 @@ def run_names(runs: Sequence[RunStore]) -> list[str]:
     if len(set(names)) < len(names):
         names = [str(s.path.parent) for s in runs]
     return names
+
+
+@attrs.frozen
+class Variant:
+    """Runs of the report whose settings differ only in their seeds (the paper's replications,
+    :func:`game.analysis.compare.variant_of`).
+
+    Attributes:
+        label: the settings that tell it from the other variants (``budget=60``), as
+            ``game compare`` labels them; ``all runs`` when every run is of one variant.
+        members: its runs' indices in :attr:`ReportContext.runs`, in order.
+    """
+
+    label: str
+    members: tuple[int, ...]
+
+
+def variants_of(stores: Sequence[RunStore]) -> tuple[Variant, ...]:
+    """The variants of ``stores``, in the order of their first run."""
+    configs: dict[str, dict[str, Any]] = {}
+    members: dict[str, list[int]] = {}
+    for k, store in enumerate(stores):
+        key, config = variant_of(store.meta("config"))
+        configs.setdefault(key, config)
+        members.setdefault(key, []).append(k)
+    keys = list(configs)
+    if len(keys) == 1:
+        return (Variant("all runs", tuple(members[keys[0]])),)
+    differing = sorted({field for a, b in itertools.combinations(keys, 2)
+                        for field in {*configs[a], *configs[b]}
+                        if configs[a].get(field) != configs[b].get(field)})
+    return tuple(Variant(", ".join(f"{f}={configs[key].get(f)}" for f in differing) or key,
+                         tuple(members[key])) for key in keys)
 
 
 @attrs.frozen
@@ -110,6 +146,18 @@ class ReportContext:
     def runs(self) -> tuple[RunStore, ...]:
         """Every run: this one, then the compared ones."""
         return (self.store, *self.compared)
+
+    @property
+    def variants(self) -> tuple[Variant, ...]:
+        """The runs' variants (runs whose settings differ only in the seed), in the order of
+        their first run."""
+        return variants_of(self.runs)
+
+    @property
+    def replicated(self) -> bool:
+        """True when runs are compared and some variant has more than one run: the measure
+        plots then draw each variant's median and min-max band over its runs."""
+        return len(self.runs) > 1 and any(len(v.members) > 1 for v in self.variants)
 
     @property
     def analysis(self) -> Analysis | None:

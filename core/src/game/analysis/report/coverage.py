@@ -4,8 +4,8 @@ analysis grid (2-D PCA of the tournament behaviours, or the 2-D descriptor's pla
 from __future__ import annotations
 
 from .context import ReportContext
-from .page import Section, img, note, num
-from .plots import Curve, measure_plot, measure_table
+from .curves import Curve, measure_figure, measure_table
+from .page import Section, note, num
 
 CURVES = [Curve("coverage", lambda a: a.coverage, "{:.3f}"),
           Curve("QD-score", lambda a: a.qd_score, "{:.3f}"),
@@ -18,9 +18,8 @@ def coverage_section(ctx: ReportContext) -> Section:
     analysis = ctx.analysis
     if analysis is None:
         return Section("coverage", "Coverage and QD-score", ctx.missing())
-    name = measure_plot(ctx.written, "coverage.png", [r.analysis for r in ctx.analyses],
-                        ctx.names, CURVES)
-    if name is None:
+    shown = measure_figure(ctx, "coverage", CURVES, "coverage and QD-score per generation")
+    if shown is None:
         return Section("coverage", "Coverage and QD-score", note(
             "No coverage: the tournament has no valid duel with a behaviour."))
     grid = analysis.grid
@@ -35,7 +34,7 @@ def coverage_section(ctx: ReportContext) -> Section:
         where = (f"a {bins}&times;{bins} grid over the 2-D PCA of all tournament behaviours, "
                  "min&ndash;max scaled")
     return Section("coverage", "Coverage and QD-score", (
-        img(name, "coverage and QD-score per generation")
+        shown
         + note(f"Each generation's tournament duels placed on {where}; coverage is the "
                "share of cells holding a duel of the side's "
                "generation, QD-score the sum over cells of the side's best score there "

@@ -4,8 +4,8 @@ tournament), every compared run's curves beside this one's."""
 from __future__ import annotations
 
 from .context import ReportContext
-from .page import Section, img, note, num
-from .plots import Curve, measure_plot, measure_table
+from .curves import Curve, measure_figure, measure_table
+from .page import Section, note, num
 
 CURVES = [Curve("mean Elo", lambda a: a.elo, "{:.0f}", column="Elo")]
 
@@ -16,15 +16,14 @@ def elo_section(ctx: ReportContext) -> Section:
     if a is None:
         return Section("elo", "Elo", ctx.missing())
     ctx.say("report: plots")
-    name = measure_plot(ctx.written, "elo.png", [r.analysis for r in ctx.analyses], ctx.names,
-                        CURVES)
-    if name is None:
+    shown = measure_figure(ctx, "elo", CURVES, "Elo per generation and side")
+    if shown is None:
         return Section("elo", "Elo", note("No Elo ratings: the analysis has no generation of "
                                           "either side."))
     played = (f" ({num(a.duels, '{:,}')} duels, {num(a.invalid_duels, '{:,}')} "
               "invalid)")
     return Section("elo", "Elo", (
-        img(name, "Elo per generation and side")
+        shown
         + note("Mean Elo rating of each generation's tasks in the intergenerational "
                f"tournament{played}: every task of the analysed generations of one side "
                "against every task of the other's. A side that keeps improving rises; "

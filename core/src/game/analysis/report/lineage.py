@@ -1,5 +1,6 @@
 """Section **Lineage**: the ancestry of the best final task (highest Elo) back to its random
-origins, and the genomes along its line of first parents."""
+origins, and the genomes along its line of first parents; the chart's solutions as CSV
+(``lineage.csv``: id, side, generation, parents, steps back from the best task)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from ...store import RunStore
 from ..lineage import ancestry
 from ..results import Analysis
 from .context import ReportContext
-from .page import Section, esc, img, note, num
+from .page import Section, esc, figure_html, note, num, write_csv
 from .plots import SIDE_COLOURS, figure, save
 
 LINE_ROWS = 24  # rows of the lineage table before the middle is elided
@@ -107,6 +108,10 @@ def _content(ctx: ReportContext) -> str:
            ylabel="steps back from the best task")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     name = save(fig, ctx.written, "lineage.png")
+    data = write_csv(ctx.written, "lineage.csv", ["id", "side", "generation", "parents",
+                                                  "steps_back"],
+                     [[n.id, n.side, n.generation, " ".join(map(str, n.parents)),
+                       depth.get(n.id)] for n in sorted(nodes, key=lambda n: n.id)])
 
     line = [by_id[best]]
     while line[-1].parents and line[-1].parents[0] in by_id and len(line) <= len(nodes):
@@ -132,7 +137,7 @@ def _content(ctx: ReportContext) -> str:
             f"<td><code>{esc(genome)}</code></td></tr>")
     table = ("<table><tr><th>id</th><th>side</th><th>generation</th><th>parents</th>"
              "<th>digest</th><th>genome</th></tr>" + "".join(body) + "</table>")
-    return (img(name, "lineage chart")
+    return (figure_html(name, "lineage chart", data)
             + note(f"Solution #{esc(best)} (created in generation "
                     f"{esc(by_id[best].generation)}), "
                     f"{why}, has {len(nodes) - 1} ancestors; its ancestry spans generations "

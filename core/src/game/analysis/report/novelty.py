@@ -4,8 +4,8 @@ solution size, and behavioural complexity when the domain reports actions."""
 from __future__ import annotations
 
 from .context import ReportContext
-from .page import Section, img, note
-from .plots import Curve, measure_plot, measure_table
+from .curves import Curve, measure_figure, measure_table
+from .page import Section, note
 
 NOVELTY = Curve("new ranking vectors", lambda a: a.novelty, "{:.2f}", column="new rankings")
 SIZE = Curve("solution size", lambda a: a.size, "{:.2f}", column="size")
@@ -21,8 +21,8 @@ def novelty_section(ctx: ReportContext) -> Section:
     curves = [NOVELTY, SIZE]
     if any(a is not None and a.complexity is not None for a in analyses):
         curves.append(COMPLEXITY)
-    name = measure_plot(ctx.written, "novelty.png", analyses, ctx.names, curves)
-    if name is None:
+    shown = measure_figure(ctx, "novelty", curves, "open-endedness and size per generation")
+    if shown is None:
         return Section("novelty", "Open-endedness and size", note(
             "No open-endedness measures in the analysis."))
     text = ("Open-endedness: the share of a generation's tasks whose ranking of all opponents "
@@ -32,5 +32,5 @@ def novelty_section(ctx: ReportContext) -> Section:
         text += (" Behavioural complexity is not shown: the domain reports no action counts "
                  "(features <code>actions_red</code>, <code>actions_blue</code>).")
     return Section("novelty", "Open-endedness and size", (
-        img(name, "open-endedness and size per generation") + note(text)
+        shown + note(text)
         + measure_table(analysis, [NOVELTY, SIZE])))

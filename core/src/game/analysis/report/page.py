@@ -16,8 +16,11 @@ Safety rules of the folder (kept exactly):
 
 from __future__ import annotations
 
+import csv
 import html
+import io
 import json
+import math
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -33,7 +36,8 @@ from ...store import RunStore
 #: the manifest a report writes beside its page: the files it wrote, the only ones the next
 #: report into the same folder removes
 MANIFEST = "report-manifest.json"
-OWN_SUFFIXES = (".html", ".htm", ".png", ".gif")
+#: what a report writes: its page, its figures (PNG and SVG), their numbers (CSV) and videos
+OWN_SUFFIXES = (".html", ".htm", ".png", ".svg", ".csv", ".gif")
 MAX_MANIFEST_BYTES = 1 << 20
 
 
@@ -82,6 +86,31 @@ def write_text(path: Path, text: str) -> None:
     tmp.unlink(missing_ok=True)
     tmp.write_text(text, encoding="utf-8")
     tmp.replace(path)
+
+
+def write_csv(written: Written, name: str, header: Sequence[str],
+              rows: Sequence[Sequence[Any]]) -> str:
+    """Write ``name`` (a ``.csv`` file: ``header``, then ``rows``) into the report's folder,
+    noted for the manifest; ``name``. None and NaN are written as empty fields, numbers in
+    full precision."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header)
+    for row in rows:
+        writer.writerow([_csv_value(v) for v in row])
+    written.folder.mkdir(parents=True, exist_ok=True)
+    write_text(written.folder / written.add(name), buf.getvalue())
+    return name
+
+
+def _csv_value(value: Any) -> Any:
+    if value is None:
+        return ""
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value)) if math.isfinite(value) else ""
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
 
 
 def write_manifest(folder: Path, names: list[str]) -> None:
@@ -159,6 +188,20 @@ def img(name: str, alt: str) -> str:
     return f'<img class="plot" src="{esc(name)}" alt="{esc(alt)}">'
 
 
+def files(name: str, *data: str) -> str:
+    """The links under a figure: its PNG ``name``, the SVG beside it (same stem), and the
+    CSV files ``data`` of the numbers it plots."""
+    stem = name.rsplit(".", 1)[0]
+    links = [f'<a href="{esc(name)}">PNG</a>', f'<a href="{esc(stem)}.svg">SVG</a>']
+    links += [f'<a href="{esc(d)}">{"CSV" if len(data) == 1 else esc(d)}</a>' for d in data]
+    return f'<p class="files">Files: {" &middot; ".join(links)}</p>'
+
+
+def figure_html(name: str, alt: str, *data: str) -> str:
+    """A plot of the folder (:func:`img`) and the links to its files (:func:`files`)."""
+    return img(name, alt) + files(name, *data)
+
+
 def note(text: str) -> str:
     """A paragraph of explanation (``text`` is HTML: escape what it quotes)."""
     return f'<p class="note">{text}</p>'
@@ -188,6 +231,7 @@ h1 { margin: 0.6em 0 0.2em; font-size: 1.6em; }
 h2 { margin-top: 1.8em; border-bottom: 1px solid #e3e3e3; padding-bottom: 0.15em; }
 img.plot { max-width: 100%; height: auto; display: block; }
 .note { color: #444; font-size: 0.93em; max-width: 60em; }
+.files { font-size: 0.8em; margin: 0.2em 0 0.6em; color: #666; }
 table { border-collapse: collapse; font-size: 0.85em; margin: 0.6em 0; }
 th, td { border: 1px solid #ddd; padding: 0.2em 0.5em; text-align: left; vertical-align: top; }
 th { background: #f4f4f6; }

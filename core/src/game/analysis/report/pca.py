@@ -1,5 +1,6 @@
 """Section **Behaviour space**: the tournament's 2-D points (as the analysis stored them)
-coloured by each side's fitness."""
+coloured by each side's fitness; the points as CSV (``pca.csv``: one row per duel, in the
+plot's units; a per-side descriptor's two sides each have their own points)."""
 
 from __future__ import annotations
 
@@ -17,8 +18,12 @@ from ..points import (
 from ..results import Analysis
 from ..tournament import AnalysisError
 from .context import ReportContext
-from .page import Section, esc, img, note
+from .page import Section, esc, figure_html, note, write_csv
 from .plots import cmap, figure, save
+
+#: a scatter of more points is drawn as an image inside the SVG (its axes stay vector), so
+#: that a paper-scale tournament (a million duels) gives an SVG of a few megabytes
+RASTER_POINTS = 20_000
 
 
 def pca_section(ctx: ReportContext) -> Section:
@@ -73,6 +78,7 @@ def _content(ctx: ReportContext, analysis: Analysis) -> str:
     fig = figure(10.0, 4.4)
     axes = fig.subplots(1, 2, sharex=not per_side, sharey=not per_side)
     size = float(np.clip(4000 / len(xy), 1.0, 25.0))
+    rows = []
     for ax, side in zip(axes, (RED, BLUE), strict=True):
         points = side_points[side]
         xy = points.xy
@@ -80,14 +86,21 @@ def _content(ctx: ReportContext, analysis: Analysis) -> str:
             lo, hi = bounds[side][:, 0], bounds[side][:, 1]
             xy = lo + xy * (hi - lo)
         fitness = points.fitness(side)
+        if per_side or side == RED:  # one point per duel, or each side's own
+            rows += [[side if per_side else "both", int(r), int(b), x, y, fr, fb]
+                     for r, b, (x, y), fr, fb in zip(points.red_id, points.blue_id, xy,
+                                                     points.fitness_red, points.fitness_blue,
+                                                     strict=True)]
         order = np.argsort(fitness, kind="stable")  # best on top
         sc = ax.scatter(xy[order, 0], xy[order, 1], c=fitness[order], s=size, cmap=cmap(side),
-                        edgecolors="none", alpha=0.85)
+                        edgecolors="none", alpha=0.85, rasterized=len(xy) > RASTER_POINTS)
         fig.colorbar(sc, ax=ax, label=f"{side.capitalize()}'s fitness")
         ax.set(xlabel=labels[side][0], ylabel=labels[side][1],
                title=f"coloured by {side.capitalize()}'s fitness")
         ax.set_aspect("equal" if pca else "auto")
     name = save(fig, ctx.written, "pca.png")
-    return (img(name, "tournament behaviours, coloured by fitness")
+    data = write_csv(ctx.written, "pca.csv", ["points", "red_id", "blue_id", "x", "y",
+                                              "fitness_red", "fitness_blue"], rows)
+    return (figure_html(name, "tournament behaviours, coloured by fitness", data)
             + note(f"{len(xy):,} duels on {what}. Dense regions are behaviours many duels "
                    "share; colour shows where each side does well."))
