@@ -17,7 +17,7 @@ def test_every_hookspec_has_a_test_of_its_own():
     module = sys.modules[__name__]
     missing = [h for h in HOOKS if not callable(getattr(module, f"test_hook_{h}", None))]
     assert not missing, f"hookspecs without a test: {missing}"
-    assert len(HOOKS) == 10
+    assert len(HOOKS) == 12
 
 
 @pytest.fixture
@@ -261,6 +261,36 @@ def test_hook_register_report_sections(extra, tmp_path):
         assert result.exit_code == 0, result.output
     raw = page.read_text()
     assert '<section id="tasks"><h2>Tasks</h2><p>2 generations</p></section>' in raw
+
+
+def test_hook_register_studies(extra, tmp_path):
+    from game.studies import Arm, Scale, Study
+
+    def toy():
+        tiny = Scale(settings={"n_gen": 2, "n_task": 3, "n_cell": 2, "budget": 30,
+                               "batch_size": 10})
+        return Study("toy-study", "blotto", arms=(Arm("game", "GAME"), Arm("random", "Random",
+                                                                          presets=("random",))),
+                     scales={"smoke": tiny, "small": tiny, "paper": tiny},
+                     help="a toy study", sections=())
+
+    class P:
+        @hookimpl
+        def register_studies(register):
+            register("toy-study", toy, help="a toy study")
+
+    reg = extra(P, "study-plugin")
+    assert reg.get("studies", "toy-study").plugin == "study-plugin"
+    from game import cli as cli_module
+
+    listed = CliRunner().invoke(cli_module.cli, ["study", "list"])
+    assert "toy-study (blotto): a toy study\n  arms: GAME, Random\n" in listed.output
+    result = CliRunner().invoke(cli_module.cli, ["study", "run", "toy-study", "--scale", "smoke",
+                                                 "--out", str(tmp_path / "s"), "--executor",
+                                                 "serial", "--quiet"])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in (tmp_path / "s" / "runs").iterdir()) == [
+        "game--seed-0", "random--seed-0"]
 
 
 def test_hook_register_commands(extra):
