@@ -148,12 +148,13 @@ def test_the_report_writes_every_figure_as_png_and_svg_and_findings(smoke):
     page = (folder / "index.html").read_text()
     stems = figures_of(folder)
     assert {"joint-elo--fields-3", "joint-elo--fields-5", "joint-coverage--fields-3",
-            "pca-panels--fields-5", "measures-elo-novelty--fields-3"} <= set(stems)
+            "pca-panels--fields-5", "measures-elo-novelty--fields-3",
+            "generations--fields-3"} <= set(stems)
     for stem in stems:
         for suffix in (".png", ".svg"):
             assert (folder / f"{stem}{suffix}").stat().st_size > 1000, stem
         assert f'src="{stem}.png"' in page and f'href="{stem}.svg"' in page
-    for name in ("runs", "arms", "joint-elo", "joint-elo-tests", "joint-coverage",
+    for name in ("runs", "arms", "joint-elo", "joint-elo-tests", "joint-coverage", "generations",
                  "measures-elo-novelty", "seed-robustness"):
         lines = (folder / f"{name}.csv").read_text().splitlines()
         assert len(lines) >= 2, name
@@ -166,9 +167,13 @@ def test_the_report_writes_every_figure_as_png_and_svg_and_findings(smoke):
     for run in findings["runs"]:
         assert set(run) == set(FINDINGS_SCHEMA["run"]) and run["status"] == "done"
     assert {"runs", "measures.elo", "measures.novelty", "coverage.final", "elo.top",
-            "seed_robustness"} <= set(findings["findings"])
+            "generations", "seed_robustness"} <= set(findings["findings"])
     for f in findings["findings"].values():
         assert set(f) == set(FINDINGS_SCHEMA["finding"]) and f["paper"]
+    gens = findings["findings"]["generations"]["values"]["fields-3"]
+    # the arms of more than one generation a side; MTMB-ME's one against one is left out
+    assert set(gens) == {"game", "random", "pixels"}
+    assert (gens["game"]["red"], gens["game"]["blue"]) == ([1, 3], [2])
 
 
 def test_an_arm_of_another_descriptor_is_measured_on_the_first_arms_plane(smoke):
@@ -190,9 +195,13 @@ def test_an_arm_of_another_descriptor_is_measured_on_the_first_arms_plane(smoke)
     fitness = {tag: sorted(conn.execute(
         "SELECT red_id, blue_id, fitness_red, fitness_blue, valid FROM analysis_duels"
         " WHERE tag = ?", (tag,))) for tag in ("main", "measure")}
-    conn.close()
     assert fitness["main"] == fitness["measure"]
-    assert counts["measure"] == counts["main"] == 16
+    (red,) = conn.execute("SELECT COUNT(DISTINCT solution_id) FROM tasks WHERE generation IN "
+                          "(1, 3)").fetchone()
+    (blue,) = conn.execute("SELECT COUNT(DISTINCT solution_id) FROM tasks WHERE generation = 2"
+                           ).fetchone()
+    assert counts["measure"] == counts["main"] == red * blue
+    conn.close()
     # float32 behaviours: pixels 5 frames x 16 x 16 x RGB; features 3 margins + 2 x 3 troops
     assert lengths["main"] == 4 * 5 * 16 * 16 * 3 and lengths["measure"] == 4 * (3 + 6)
 
@@ -273,7 +282,8 @@ def test_study_list_shows_arms_and_work_per_scale():
     (item,) = [s for s in json.loads(result.output) if s["name"] == "blotto-variants"]
     assert [a["label"] for a in item["arms"]] == ["GAME", "MTMB-ME", "Random", "GAME (pixels)"]
     smoke = item["scales"]["smoke"]
-    # 16 runs; GAME: 2 generations x 60; MTMB-ME: 2 sides x (2 x 60 // 2); the others as GAME
-    assert smoke["runs"] == 16 and smoke["evaluations"] == 2 * 2 * (4 * 120)
-    # analysis: 4 x 4 tasks (one generation of each side) in every run
-    assert smoke["analysis_duels"] == 16 * 16
+    # 16 runs; GAME: 3 generations x 60; MTMB-ME: 2 sides x (3 x 60 // 2); the others as GAME
+    assert smoke["runs"] == 16 and smoke["evaluations"] == 2 * 2 * (4 * 180)
+    # analysis: GAME, Random, pixels: 2 Red generations x 4 tasks against 1 Blue x 4;
+    # MTMB-ME: its one Red generation's 4 tasks against its one Blue generation's 4
+    assert smoke["analysis_duels"] == 2 * 2 * (3 * 8 * 4 + 4 * 4)

@@ -11,6 +11,8 @@
 - :func:`joint_elo`: "select the best 10 solutions from each side for each run of each
   variant, perform a round-robin tournament, and compute the ELO score", Mann-Whitney U tests
   with Bonferroni correction between arms;
+- :func:`generation_heatmap`: the mean Red score of every Red generation against every Blue
+  generation, one panel per arm;
 - :func:`seed_robustness`: the tournament of the robustness arm's first replication replayed
   with another duel seed (mean and mean absolute fitness change, Spearman rho of the Elo).
 
@@ -29,6 +31,7 @@ import numpy as np
 
 from ..analysis.measures import side_measures
 from ..analysis.points import duel_points
+from ..analysis.report.generations import generation_scores
 from ..analysis.report.page import Section, esc, note
 from ..analysis.report.plots import SIDE_COLOURS, figure
 from ..analysis.results import Grid
@@ -458,3 +461,60 @@ def seed_robustness(ctx: StudyContext) -> Section | None:
         "replication, replayed with another duel seed: the change of every duel's fitness "
         "(replay minus run) and the Spearman rank correlation of the tasks' Elo ratings in "
         "the two tournaments (Red and Blue together)."))
+
+
+# -- Red generations against Blue generations --------------------------------------------------
+
+def generation_heatmap(ctx: StudyContext) -> Section | None:
+    """Per match-up, the mean Red score of every Red generation against every Blue
+    generation of the intergenerational tournament, one panel per arm (its first
+    replication), numbers in the cells: a side that keeps improving changes the colour along
+    its axis."""
+    anchor, title = "generations", "Red against Blue generations"
+    parts, rows, values = [], [], {}
+    for m in ctx.problems:
+        arms = {arm: runs[0] for arm, runs in ctx.by_arm(m).items()}
+        maps = {arm: generation_scores(r.store, r.analysis)  # type: ignore[arg-type]
+                for arm, r in arms.items()}
+        maps = {a: g for a, g in maps.items() if len(g.red) > 1 or len(g.blue) > 1}
+        if not maps:
+            continue
+        fig = figure(3.4 * len(maps) + 0.8, 3.2)
+        axes = np.atleast_1d(fig.subplots(1, len(maps), squeeze=False)[0])
+        for ax, (arm, g) in zip(axes, maps.items(), strict=True):
+            im = ax.imshow(g.mean, vmin=0, vmax=1, cmap="RdBu_r", origin="lower",
+                           aspect="auto")
+            ax.set_xticks(range(len(g.blue)), [str(b) for b in g.blue], fontsize=7)
+            ax.set_yticks(range(len(g.red)), [str(r) for r in g.red], fontsize=7)
+            if len(g.red) * len(g.blue) <= 400:
+                for i in range(len(g.red)):
+                    for j in range(len(g.blue)):
+                        if np.isfinite(g.mean[i, j]):
+                            ax.text(j, i, f"{g.mean[i, j]:.2f}", ha="center", va="center",
+                                    fontsize=6)
+            ax.set(xlabel="Blue generation", ylabel="Red generation",
+                   title=f"{ctx.study.arm(arm).title}, seed {arms[arm].spec.seed}")
+            for i, r in enumerate(g.red):
+                for j, b in enumerate(g.blue):
+                    rows.append((m.name, arm, arms[arm].spec.seed, r, b, g.mean[i, j],
+                                 int(g.valid[i, j]), int(g.duels[i, j])))
+            values.setdefault(m.name or "all", {})[arm] = {
+                "red": list(g.red), "blue": list(g.blue), "mean_red_score": g.mean}
+        fig.colorbar(im, ax=list(axes), label="mean Red score")
+        parts.append(f"<h3>{esc(m.title)}</h3>" if m.name else "")
+        parts.append(ctx.figure(fig, ctx.slug(m, "generations"),
+                                ctx.title(m, "Red generations against Blue generations")))
+    if not parts:
+        return None
+    csv = ctx.csv(anchor, ["matchup", "arm", "seed", "red_generation", "blue_generation",
+                           "mean_red_score", "valid_duels", "duels"], rows)
+    ctx.finding("generations", section=anchor, values=values,
+                paper="intergenerational tournament: \"whether there are intergenerational "
+                      "improvements\" (each generation's tasks against every generation of "
+                      "the other side)")
+    return Section(anchor, title, "".join(parts) + note(
+        "Each cell: the mean Red score (the domain's mapping of a duel's fitness to [0, 1]) of "
+        "a Red generation's tasks against a Blue generation's, over their valid duels, in an "
+        "arm's first replication. Later Red generations scoring higher against every Blue one "
+        f"(and Blue likewise) is the arms race. Numbers: <a href=\"{esc(csv)}\">"
+        f"{esc(csv)}</a>."))

@@ -28,7 +28,7 @@ STUDY = Study(
         StudyMatchup("fields-5", "5 battlefields", {"domain.fields": 5}),
     ),
     scales={
-        "smoke": Scale(seeds=2, settings={"n_gen": 2, "n_task": 4, "n_cell": 3, "budget": 60,
+        "smoke": Scale(seeds=2, settings={"n_gen": 3, "n_task": 4, "n_cell": 3, "budget": 60,
                                           "n_init": 10, "batch_size": 16,
                                           "checkpoint_every": 16},
                        options={"top": 3, "robustness_seed": 7},
@@ -43,6 +43,7 @@ STUDY = Study(
                        help="the paper's Wrestling settings on Blotto"),
     },
     sections=(sections.overview, sections.measures("elo", "novelty"),
-              sections.joint_coverage, sections.joint_elo, sections.seed_robustness),
+              sections.joint_coverage, sections.joint_elo, sections.generation_heatmap,
+              sections.seed_robustness),
     robustness_arm="game",
 )
