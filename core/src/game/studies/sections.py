@@ -76,8 +76,8 @@ def _draw_band(ax: Any, b: Band, colour: str, label: str) -> None:
 def overview(ctx: StudyContext) -> Section:
     """The study, the scale, every arm's settings and every run's state."""
     study, scale = ctx.study, ctx.scale_spec
-    parts = [note(f"{esc(study.help)}"
-                  + (f" Paper: {esc(study.paper)}." if study.paper else ""))]
+    help_ = study.help if study.help.endswith(".") or not study.help else study.help + "."
+    parts = [note(f"{esc(help_)}" + (f" Paper: {esc(study.paper)}." if study.paper else ""))]
     parts.append(note(f"Scale <b>{esc(ctx.scale)}</b>: {esc(scale.help)} "
                       f"({scale.seeds} replication{'s' if scale.seeds != 1 else ''} by default)."))
     for line in study.notes:
