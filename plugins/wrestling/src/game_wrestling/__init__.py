@@ -88,6 +88,19 @@ def register_descriptors(register):
              help="each robot's velocity, height and bounce, scaled (wrestling)")
 
 
+def _study():
+    from .study import wrestling_variants
+
+    return wrestling_variants()
+
+
+@hookimpl
+def register_studies(register):
+    """The paper's Wrestling study."""
+    register("wrestling-variants", _study,
+             help="GAME, GAME-CVT, MTMB-ME and Random on Wrestling (the paper's case study)")
+
+
 @hookimpl
 def register_domains(register):
     """The wrestling domain."""

@@ -17,6 +17,11 @@ feature             length  meaning
                             divided by the duel's duration), voxels per second. The paper's
                             quality measure is the mean of the two: fitness is relative, a
                             fast robot is good against any opponent.
+``speed``           2       Red's and Blue's mean horizontal speed: the mean over timesteps of
+                            the absolute change of the centre of mass's x, divided by the
+                            timestep, voxels per second (the reference's velocity, "mean of
+                            abs(delta COM x)" scaled to its simulator's time; the wrestling
+                            study colours its PCA with the mean of the two)
 ``height``          2       each robot's mean centre-of-mass height, voxels (posture)
 ``bounce``          2       each robot's standard deviation of centre-of-mass height, voxels
                             (hopping or rocking rather than crawling)
@@ -121,7 +126,7 @@ class Duel(Evaluator):
                              iterations=iterations, response=float(response))
         self.probe_steps = tuple(frame_timesteps(steps, probes))
         n = grid * grid
-        self.features = {"velocity": 2, "height": 2, "bounce": 2,
+        self.features = {"velocity": 2, "speed": 2, "height": 2, "bounce": 2,
                          "voxel_positions": len(self.probe_steps) * 2 * n * 2}
         # the record: both robots' (grid + 1)^2 point masses at every step, float32
         self.outcome_bytes = 2 * (steps + 1) * (grid + 1) ** 2 * 2 * 4
@@ -197,6 +202,8 @@ class Duel(Evaluator):
         duration = steps * TIMESTEP
         velocity = np.array([(com_red[-1, 0] - com_red[0, 0]) / duration,
                              -(com_blue[-1, 0] - com_blue[0, 0]) / duration])
+        speed = np.array([np.abs(np.diff(com_red[:, 0])).mean() / TIMESTEP,
+                          np.abs(np.diff(com_blue[:, 0])).mean() / TIMESTEP])
         height = np.array([com_red[1:, 1].mean(), com_blue[1:, 1].mean()])
         bounce = np.array([com_red[1:, 1].std(), com_blue[1:, 1].std()])
         probes = np.array(self.probe_steps)
@@ -211,7 +218,7 @@ class Duel(Evaluator):
         )
         return Outcome(
             f_red, f_blue,
-            features={"velocity": velocity, "height": height, "bounce": bounce,
+            features={"velocity": velocity, "speed": speed, "height": height, "bounce": bounce,
                       "voxel_positions": positions.astype(np.float32).ravel()},
             trajectory=record,
         )
