@@ -119,6 +119,36 @@ def register_commands(cli):
 
 
 @hookimpl
+def register_studies(register):
+    """``parabellum-variants``: the paper's seven GAME variants and ablations."""
+    register("parabellum-variants", _study,
+             help="GAME-SO, GAME-MO, no bootstrap, Diversity-only, Quality-only, Positions, "
+                  "Handcrafted: size, complexity, coverage, QD-score, open-endedness, top-10 "
+                  "Elo, seed robustness, atomic-usage trends, arms race")
+
+
+@hookimpl
+def register_report_sections(register):
+    """``atomic-usage``: a Parabellum run's atomic-usage trends in ``game report``."""
+    register("atomic-usage", _atomic_usage,
+             help="the share of elites using each Attack target, each Go_to threshold and the "
+                  "arms-race atomics, per generation (parabellum runs)")
+
+
+def _study():
+    from .study import make_study
+
+    return make_study()
+
+
+def _atomic_usage(ctx):
+    """The report section (None for a run of another domain)."""
+    from .study import atomic_usage_report
+
+    return atomic_usage_report(ctx)
+
+
+@hookimpl
 def register_domains(register):
     """The Parabellum domain."""
     register(
