@@ -21,6 +21,15 @@ from __future__ import annotations
 
 from ..analysis.report.page import Section, esc, note, num
 from ..analysis.report.plots import figure
+from .binning import (
+    GridTable,
+    grid_table,
+    normalise,
+    plane_cells,
+    rebin_best,
+    top_by_fitness,
+    union_bounds,
+)
 from .context import StudyContext, StudyRun
 from .frames import FrameRobustness, frame_robustness, overlap, quartiles, selection_overlaps
 from .model import SCALES, Arm, RunSpec, Scale, Study, StudyMatchup
@@ -45,4 +54,7 @@ __all__ = [
     "joint_plane", "kmodes", "mean_per_generation", "note", "num", "one_hot", "overlap",
     "play_pairs", "quartiles", "round_robin", "selection_overlaps", "species_per_generation",
     "top_tasks",
+    # binning (2-D planes)
+    "GridTable", "grid_table", "normalise", "plane_cells", "rebin_best", "top_by_fitness",
+    "union_bounds",
 ]

@@ -13,6 +13,7 @@ per axis, ``(1 / bin_size)²`` cells in all (400 at 0.05). A point's cell on eac
 (:func:`game.analysis.measures.unit_bin_cells`), with the upper edge (``x = 1``, the largest
 value of the union) in the last cell, not outside the grid.
 
+- :func:`plane_cells`: each point's cell;
 - :func:`rebin_best`: the best point of each occupied cell (the re-binned archive's elites);
 - :func:`grid_table`: coverage (occupied cells / cells), QD-score (the sum over occupied
   cells of the cell's best raw fitness, divided by the number of cells: Table 2's
@@ -26,10 +27,9 @@ cell go to the point given first.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import attrs
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..analysis.measures import unit_bin_cells
 
@@ -56,7 +56,7 @@ class GridTable:
         return attrs.asdict(self)
 
 
-def _points(points: np.ndarray | Sequence[Sequence[float]]) -> np.ndarray:
+def _points(points: ArrayLike) -> np.ndarray:
     p = np.asarray(points, dtype=np.float64)
     if p.size == 0:
         return p.reshape(0, 2)
@@ -70,8 +70,7 @@ def _check_bin(bin_size: float) -> None:
         raise ValueError(f"bin_size must be in (0, 1], got {bin_size!r}")
 
 
-def union_bounds(*point_sets: np.ndarray | Sequence[Sequence[float]]
-                 ) -> tuple[np.ndarray, np.ndarray]:
+def union_bounds(*point_sets: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Each axis's minimum and maximum over every finite point of every set (the union the
     plane is normalised on): ``lo (2,)``, ``hi (2,)``; zeros and ones without any point."""
     rows = [p for p in (_points(s) for s in point_sets) if len(p)]
@@ -82,8 +81,7 @@ def union_bounds(*point_sets: np.ndarray | Sequence[Sequence[float]]
     return flat[ok].min(axis=0), flat[ok].max(axis=0)
 
 
-def normalise(points: np.ndarray | Sequence[Sequence[float]], lo: np.ndarray,
-              hi: np.ndarray) -> np.ndarray:
+def normalise(points: ArrayLike, lo: ArrayLike, hi: ArrayLike) -> np.ndarray:
     """``points (n, 2)`` min-max scaled with ``lo`` and ``hi`` (``(2,)`` each): ``lo`` maps to
     0, ``hi`` to 1; an axis without spread (``hi == lo``) maps to 0."""
     p = _points(points)
@@ -93,8 +91,8 @@ def normalise(points: np.ndarray | Sequence[Sequence[float]], lo: np.ndarray,
     return (p - lo) / span
 
 
-def cells(points: np.ndarray | Sequence[Sequence[float]], bin_size: float, lo: np.ndarray,
-          hi: np.ndarray) -> tuple[np.ndarray, int]:
+def plane_cells(points: ArrayLike, bin_size: float, lo: ArrayLike, hi: ArrayLike
+                ) -> tuple[np.ndarray, int]:
     """The cell of each point on the plane normalised with ``lo`` and ``hi``, cut into square
     cells of side ``bin_size``: ``(n,)`` int cell indices (``i * per_axis + j`` for the
     cells ``i`` of the first axis and ``j`` of the second), and the number of cells. A point
@@ -121,11 +119,11 @@ def _best_per_cell(c: np.ndarray, f: np.ndarray) -> np.ndarray:
     return order[first]
 
 
-def rebin_best(points: np.ndarray | Sequence[Sequence[float]], fitness: Sequence[float],
-               bin_size: float, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """The re-binned archive: for each occupied cell (:func:`cells`), the index of its point
-    of highest fitness (ties: the first given), in cell order; points of NaN fitness are
-    left out.
+def rebin_best(points: ArrayLike, fitness: ArrayLike, bin_size: float, lo: ArrayLike,
+               hi: ArrayLike) -> np.ndarray:
+    """The re-binned archive: for each occupied cell (:func:`plane_cells`), the index of its
+    point of highest fitness (ties: the first given), in cell order; points of NaN fitness
+    are left out.
 
     Args:
         points: ``(n, 2)`` behaviours.
@@ -137,14 +135,14 @@ def rebin_best(points: np.ndarray | Sequence[Sequence[float]], fitness: Sequence
         ``(k,)`` int indices into ``points``, one per occupied cell.
     """
     f = np.asarray(fitness, dtype=np.float64)
-    c, _ = cells(points, bin_size, lo, hi)
+    c, _ = plane_cells(points, bin_size, lo, hi)
     if len(f) != len(c):
         raise ValueError(f"{len(c)} points but {len(f)} fitness values")
     return _best_per_cell(c, f)
 
 
-def grid_table(points: np.ndarray | Sequence[Sequence[float]], fitness: Sequence[float],
-               bin_size: float, lo: np.ndarray, hi: np.ndarray) -> GridTable:
+def grid_table(points: ArrayLike, fitness: ArrayLike, bin_size: float, lo: ArrayLike,
+               hi: ArrayLike) -> GridTable:
     """Coverage, QD-score and best fitness of ``points`` on the grid (Table 2's measures).
 
     Args:
@@ -154,7 +152,7 @@ def grid_table(points: np.ndarray | Sequence[Sequence[float]], fitness: Sequence
         lo, hi: ``(2,)`` the normalisation (:func:`union_bounds` of every set compared).
     """
     f = np.asarray(fitness, dtype=np.float64)
-    c, n_cells = cells(points, bin_size, lo, hi)
+    c, n_cells = plane_cells(points, bin_size, lo, hi)
     if len(f) != len(c):
         raise ValueError(f"{len(c)} points but {len(f)} fitness values")
     best = _best_per_cell(c, f)
@@ -164,9 +162,9 @@ def grid_table(points: np.ndarray | Sequence[Sequence[float]], fitness: Sequence
                      filled=int(len(best)), cells=int(n_cells))
 
 
-def top_by_fitness(indices: Sequence[int], fitness: Sequence[float], k: int) -> list[int]:
+def top_by_fitness(indices: ArrayLike, fitness: ArrayLike, k: int) -> list[int]:
     """The ``k`` of ``indices`` of highest ``fitness[i]`` (NaN left out), best first; ties
     in the order given."""
     f = np.asarray(fitness, dtype=np.float64)
-    ok = [int(i) for i in indices if np.isfinite(f[int(i)])]
+    ok = [int(i) for i in np.asarray(indices, dtype=np.int64).ravel() if np.isfinite(f[i])]
     return sorted(ok, key=lambda i: -f[i])[:max(0, int(k))]

@@ -13,7 +13,9 @@ rule each), :mod:`.cards` (the pool); the game -- :mod:`.state` (game, players, 
 :mod:`.actions` (the interpreter and basic actions), :mod:`.turns` (playing, attacking, the
 turn loop), :mod:`.engine` (the rules in prose, and the names others import); then
 :mod:`.agents` (Trade and random agents), :mod:`.decks` (genome, variation, deck codes,
-starting decks), :mod:`.duel` (evaluator, ``mana`` descriptor), :mod:`.cli` (commands).
+starting decks), :mod:`.duel` (evaluator, ``mana`` descriptor), :mod:`.cli` (commands),
+:mod:`.study` (the paper's study ``hearthbreaker-game-vs-me``, and the ``vs-starting`` section
+of ``game report``).
 """
 
 from __future__ import annotations
@@ -92,6 +94,35 @@ def register_commands(cli):
     from .cli import hearthbreaker
 
     cli.add_command(hearthbreaker)
+
+
+@hookimpl
+def register_studies(register):
+    """``hearthbreaker-game-vs-me``: GAME against ME on the paper's five pairs of classes."""
+    register("hearthbreaker-game-vs-me", _study,
+             help="the paper's Hearthbreaker case study: GAME (both sides) against ME (each "
+                  "side against the other's starting deck) on five pairs of classes")
+
+
+def _study():
+    from .study import study
+
+    return study()
+
+
+@hookimpl
+def register_report_sections(register):
+    """``vs-starting``: a hearthbreaker run's last elites against the starting deck."""
+    register("vs-starting", _vs_starting_section,
+             help="the last generation's elites against the opponent class's starting deck, "
+                  "on the mana plane (hearthbreaker runs)")
+
+
+def _vs_starting_section(ctx):
+    """The section (:func:`game_hearthbreaker.study.vs_starting_section`), loaded on use."""
+    from .study import vs_starting_section
+
+    return vs_starting_section(ctx)
 
 
 @hookimpl

@@ -7,9 +7,14 @@ Errors a user can cause are raised as :class:`game.GameError`; the group (a
 
 from __future__ import annotations
 
+import math
 from collections import Counter
+from collections.abc import Sequence
+from typing import Any
 
+import attrs
 import click
+import numpy as np
 from game import (
     BLUE,
     RED,
@@ -60,6 +65,85 @@ def _open(directory: str):
     return store, rep
 
 
+@attrs.frozen
+class StartingDuels:
+    """A generation's elites, each paired with the opponent class's starting deck (what
+    ``vs-starting`` plays, and the study's Table 2 re-evaluates).
+
+    Attributes:
+        generation: whose elites.
+        side: their side; ``opponent`` the other.
+        hero, opponent_class: the two classes.
+        ids: the elites' distinct solution ids, sorted.
+        behaviours: ``(n, 2)`` their stored behaviours (mana cost mean and std / 10), in
+            ``ids`` order.
+        reds, blues: the decks of each duel, in ``ids`` order (the starting deck on the
+            opponent's side).
+        seed: the run's duel seed.
+    """
+
+    generation: int
+    side: str
+    opponent: str
+    hero: str
+    opponent_class: str
+    ids: tuple[int, ...]
+    behaviours: Any
+    reds: tuple[Any, ...]
+    blues: tuple[Any, ...]
+    seed: int
+
+    def matchups(self) -> list[Matchup]:
+        """One matchup per elite, in ``ids`` order."""
+        return [Matchup(r, b, self.seed) for r, b in zip(self.reds, self.blues, strict=True)]
+
+    def scores(self, fitness: Sequence[float | None]) -> dict[int, float]:
+        """The elites' fitness (their side's, one per duel in ``ids`` order; None or NaN:
+        invalid, left out) by solution id."""
+        return {i: float(f) for i, f in zip(self.ids, fitness, strict=True)
+                if f is not None and math.isfinite(f)}
+
+
+def starting_duels(store, space, seed: int, generation: int | None = None,
+                   where: str = "the run") -> StartingDuels:
+    """The elites of ``generation`` (default: the last one with elites) of the run in
+    ``store``, each against the opponent side's starting deck (the ME baseline's task,
+    ``init_tasks = "starting"``); a :class:`GameError` naming ``where`` when there are none."""
+    rows = {r.generation: r for r in store.generation_rows()}
+    with_elites = [g for g in sorted(rows) if store.elites(g)]
+    if not with_elites:
+        raise GameError(f"the run at {where} has no elites yet")
+    gen = with_elites[-1] if generation is None else generation
+    if gen not in with_elites:
+        raise GameError(f"generation {gen} has no elites; choose from {with_elites}")
+    side = rows[gen].side
+    elites = store.elites(gen)
+    ids = sorted({e.solution_id for e in elites})
+    behaviour = {e.solution_id: e.behaviour for e in elites}
+    opponent = BLUE if side == RED else RED
+    (start,) = space.named_genomes(opponent)["starting"]
+    genomes = {i: space.from_json(g) for i, g in store.genomes(ids).items()}
+    mine = tuple(genomes[i] for i in ids)
+    theirs = (start,) * len(ids)
+    return StartingDuels(gen, side, opponent, space.classes[side], space.classes[opponent],
+                         tuple(ids), np.array([behaviour[i] for i in ids], dtype=np.float64),
+                         mine if side == RED else theirs, theirs if side == RED else mine,
+                         seed)
+
+
+def starting_summary(duels: StartingDuels, scores: dict[int, float], top: int = 50
+                     ) -> dict[str, Any]:
+    """What ``vs-starting`` prints: the elites' count, invalid outcomes, mean, best and the
+    mean of the best ``top`` of ``scores`` (:meth:`StartingDuels.scores`)."""
+    best = sorted(scores.values(), reverse=True)
+    return {"generation": duels.generation, "side": duels.side, "class": duels.hero,
+            "opponent": f"{duels.opponent_class} starting deck", "elites": len(duels.ids),
+            "invalid": len(duels.ids) - len(scores),
+            "mean": sum(best) / len(best) if best else None,
+            "max": best[0] if best else None,
+            f"top{top}_mean": sum(best[:top]) / len(best[:top]) if best else None}
+
+
 @hearthbreaker.command("vs-starting")
 @click.argument("directory", type=click.Path(file_okay=False))
 @click.option("--generation", type=click.IntRange(min=0),
@@ -75,47 +159,28 @@ def vs_starting(directory, generation, top, executor, workers, as_json) -> None:
     """Score a run's elites against the opponent class's starting deck (the paper's Fig.)."""
     store, rep = _open(directory)
     try:
-        rows = {r.generation: r for r in store.generation_rows()}
-        with_elites = [g for g in sorted(rows) if store.elites(g)]
-        if not with_elites:
-            raise GameError(f"the run at {directory} has no elites yet")
-        gen = with_elites[-1] if generation is None else generation
-        if gen not in with_elites:
-            raise GameError(f"generation {gen} has no elites; choose from {with_elites}")
-        side = rows[gen].side
-        elites = store.elites(gen)
-        ids = sorted({e.solution_id for e in elites})
-        space, evaluator = rep.search_space, rep.evaluator
-        opponent = BLUE if side == RED else RED
-        # the opponent side's starting deck, as the ME baseline's task (init_tasks = "starting")
-        (start,) = space.named_genomes(opponent)["starting"]
-        genomes = {i: space.from_json(g) for i, g in store.genomes(ids).items()}
-        seed = rep.config.duel_seed
-        matchups = [Matchup(genomes[i], start, seed) if side == RED
-                    else Matchup(start, genomes[i], seed) for i in ids]
+        duels = starting_duels(store, rep.search_space, rep.config.duel_seed, generation,
+                               directory)
+        evaluator = rep.evaluator
         engine = executor_for(evaluator, executor, workers)
         try:
-            outcomes = engine.map(matchups)
+            outcomes = engine.map(duels.matchups())
         finally:
             engine.close()
     finally:
         store.close()
-    scores = {i: o.fitness(side) for i, o in zip(ids, outcomes, strict=True) if o.valid}
-    best = sorted(scores.values(), reverse=True)
-    summary = {"generation": gen, "side": side, "class": space.classes[side],
-               "opponent": f"{space.classes[opponent]} starting deck", "elites": len(ids),
-               "invalid": len(ids) - len(scores),
-               "mean": sum(best) / len(best) if best else None,
-               "max": best[0] if best else None,
-               f"top{top}_mean": sum(best[:top]) / len(best[:top]) if best else None}
+    side = duels.side
+    scores = duels.scores([o.fitness(side) if o.valid else None for o in outcomes])
+    summary = starting_summary(duels, scores, top)
     if as_json:
         click.echo(json_text({**summary, "scores": {str(k): v for k, v in scores.items()}}))
         return
-    click.echo(f"generation {gen}: {len(ids)} {side} ({space.classes[side]}) elites against "
-               f"the {space.classes[opponent]} starting deck, {evaluator.n_duels} duels each")
-    if best:
-        click.echo(f"  mean life difference {summary['mean']:+.2f}, best {best[0]:+.2f}, "
-                   f"mean of the best {min(top, len(best))}: {summary[f'top{top}_mean']:+.2f}")
+    gen, best = duels.generation, summary["max"]
+    click.echo(f"generation {gen}: {len(duels.ids)} {side} ({duels.hero}) elites against "
+               f"the {duels.opponent_class} starting deck, {evaluator.n_duels} duels each")
+    if best is not None:
+        click.echo(f"  mean life difference {summary['mean']:+.2f}, best {best:+.2f}, "
+                   f"mean of the best {min(top, len(scores))}: {summary[f'top{top}_mean']:+.2f}")
     if summary["invalid"]:
         click.echo(f"  {summary['invalid']} invalid outcomes")
 
