@@ -11,13 +11,19 @@ from game.cli import cli
 from game.search import GenerationSearch
 from game.studies.report import FINDINGS_SCHEMA
 
-#: study -> (the plugins it loads, findings its report must hold beside the core's)
+#: study -> (the plugins it loads, the findings its report must hold: the core sections' and
+#: the domain's own, by id or id prefix)
 STUDIES = {
-    "parabellum-variants": ("game-parabellum,game-clip", {"atomic_usage", "arms_race"}),
-    "wrestling-variants": ("game-wrestling,game-clip", {"speciation", "frames"}),
-    "hearthbreaker-game-vs-me": ("game-hearthbreaker", {"table2", "rebinned", "minions"}),
+    "parabellum-variants": ("game-parabellum,game-clip", {
+        "runs", "elo.top", "coverage.final", "measures.size", "measures.complexity",
+        "measures.novelty", "seed_robustness", "generations", "atomic_usage", "arms_race"}),
+    "wrestling-variants": ("game-wrestling,game-clip", {
+        "runs", "elo.top", "coverage.final", "measures.elo", "generations", "velocity", "lineage",
+        "speciation", "frames"}),
+    # GAME against ME is compared on re-binned archives (ME has one task: no joint top 10)
+    "hearthbreaker-game-vs-me": ("game-hearthbreaker", {
+        "runs", "measures.elo", "seed_robustness", "table2", "rebinned", "minions"}),
 }
-CORE = {"runs", "elo.top", "coverage.final"}
 
 
 def invoke(*args):
@@ -64,8 +70,7 @@ def test_a_study_runs_resumes_and_reports_at_smoke_scale(name, tmp_path, monkeyp
     for f in findings["findings"].values():
         assert set(f) == set(FINDINGS_SCHEMA["finding"]) and f["paper"]
     ids = set(findings["findings"])
-    assert CORE <= ids, CORE - ids
-    for prefix in wanted:  # each domain section's findings, under its own ids
+    for prefix in wanted:  # each section's findings, under its own ids
         assert any(i == prefix or i.startswith(prefix + ".") for i in ids), (prefix, ids)
     page = (folder / "index.html").read_text()
     assert "This section failed" not in page

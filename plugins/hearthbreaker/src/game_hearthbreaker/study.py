@@ -166,8 +166,8 @@ def study() -> Study:
         },
         sections=(core.overview, core.measures("elo", title="Hearthbreaker intergenerational "
                                                             "tournament: Elo per generation"),
-                  rebinned_tournament, table2, archive_heatmaps, minion_share,
-                  core.seed_robustness),
+                  core.generation_heatmap, rebinned_tournament, table2, archive_heatmaps,
+                  minion_share, core.seed_robustness),
         robustness_arm="game",
         notes=("The card pool is the launch Basic and Classic cards the engine supports, and "
                "the engine is this package's own, not Hearthbreaker: numbers are the paper's "

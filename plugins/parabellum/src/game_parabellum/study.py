@@ -144,8 +144,8 @@ def make_study() -> Study:
     return Study(
         name=NAME, plugin="parabellum", arms=ARMS, scales=SCALES,
         sections=(core.overview, core.measures("size", "complexity", "novelty"),
-                  core.joint_coverage, core.joint_elo, core.seed_robustness,
-                  atomic_trends, arms_race),
+                  core.joint_coverage, core.joint_elo, core.generation_heatmap,
+                  core.seed_robustness, atomic_trends, arms_race),
         robustness_arm="game-so",
         help="the seven GAME variants and ablations on Parabellum: size, complexity, coverage, "
              "QD-score, open-endedness, top-10 Elo, seed robustness, atomic-usage trends, arms "

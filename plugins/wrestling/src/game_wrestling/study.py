@@ -110,6 +110,7 @@ def wrestling_variants() -> Study:
             speciation,
             frames_robustness,
             sections.measures("elo", "coverage", "coverage_cumulative", "size"),
+            sections.generation_heatmap,
         ),
         robustness_arm="",
         help="Wrestling: GAME, GAME-CVT, MTMB-ME and Random (the paper's Wrestling case study)",
