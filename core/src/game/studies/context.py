@@ -63,6 +63,13 @@ class StudyRun:
         return self.spec.folder
 
     @property
+    def reader(self) -> RunStore:
+        """Its store (read-only), for a usable run (:attr:`usable`)."""
+        if self.store is None:
+            raise ValueError(f"run {self.name} has no store ({self.error})")
+        return self.store
+
+    @property
     def usable(self) -> bool:
         """Finished and analysed."""
         return self.store is not None and self.analysis is not None

@@ -126,7 +126,7 @@ def measures(*names: str, title: str = "", anchor: str = "") -> Callable[[StudyC
             arms = ctx.by_arm(m)
             if not arms:
                 continue
-            bands: dict[tuple[str, str, str], Band] = {}
+            bands: dict[tuple[str, str, Any], Band] = {}
             for name in names:
                 for arm, runs in arms.items():
                     for side in SIDES:
@@ -149,12 +149,12 @@ def measures(*names: str, title: str = "", anchor: str = "") -> Callable[[StudyC
             parts.append(f"<h3>{esc(m.title)}</h3>" if m.name else "")
             parts.append(ctx.figure(fig, stem, ctx.title(m, title)))
             per: dict[str, Any] = {}
-            for (name, arm, side), b in bands.items():
+            for (name, arm, who), b in bands.items():
                 for g, med, lo, hi, n in zip(b.generations, b.median, b.low, b.high, b.n,
                                              strict=True):
-                    rows.append((m.name, arm, side, name, g, med, lo, hi, n))
+                    rows.append((m.name, arm, who, name, g, med, lo, hi, n))
                 if b.generations:
-                    per.setdefault(name, {}).setdefault(arm, {})[side] = {
+                    per.setdefault(name, {}).setdefault(arm, {})[who] = {
                         "final": b.last(), "median": dict(zip(b.generations, b.median,
                                                               strict=True))}
             values[m.name or "all"] = per
@@ -197,15 +197,15 @@ def joint_coverage(ctx: StudyContext) -> Section | None:
         groups = _by_descriptor(ctx, m)
         if not groups:
             continue
-        measured: dict[str, list[tuple[StudyRun, Any, np.ndarray]]] = {}
+        measured: dict[str, list[tuple[StudyRun, Any, Any]]] = {}
         for descriptor, tagged in groups.items():
             runs = [r for r, _ in tagged]
             ctx.say(f"study report: one plane over {len(runs)} runs ({descriptor})")
-            config = run_config(runs[0].store)  # type: ignore[arg-type]
+            config = run_config(runs[0].reader)
             desc = build(config).descriptor
             domain = registry().get("domains", config.plugin)
-            tournaments = [load(r.store, tag, *_sides_of(r)) for r, tag in tagged]
-            plane = duel_points(list(zip([r.store for r in runs], tournaments, strict=True)),
+            tournaments = [load(r.reader, tag, *_sides_of(r)) for r, tag in tagged]
+            plane = duel_points(list(zip([r.reader for r in runs], tournaments, strict=True)),
                                 desc)
             described = [r.arm.title for r, tag in tagged if tag == MEASURE_TAG]
             if described:
@@ -298,7 +298,7 @@ def _by_descriptor(ctx: StudyContext, m: StudyMatchup
 
 def _has_tournament(run: StudyRun, tag: str) -> bool:
     try:
-        load(run.store, tag, *_sides_of(run))
+        load(run.reader, tag, *_sides_of(run))
     except (AnalysisError, sqlite3.Error):
         return False
     return True
@@ -471,7 +471,9 @@ def generation_heatmap(ctx: StudyContext) -> Section | None:
     replication), numbers in the cells: a side that keeps improving changes the colour along
     its axis."""
     anchor, title = "generations", "Red against Blue generations"
-    parts, rows, values = [], [], {}
+    parts: list[str] = []
+    rows: list[tuple[Any, ...]] = []
+    values: dict[str, Any] = {}
     for m in ctx.problems:
         arms = {arm: runs[0] for arm, runs in ctx.by_arm(m).items()}
         maps = {arm: generation_scores(r.store, r.analysis)  # type: ignore[arg-type]

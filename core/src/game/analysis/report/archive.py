@@ -4,6 +4,8 @@ one row per bin of each side's map, empty ones too, its range on the plot's x an
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ...model import BLUE, RED
@@ -30,9 +32,8 @@ def _content(ctx: ReportContext) -> str:
         return note(f"The run's descriptor is {dim}-dimensional; the archive is drawn as a "
                     "heat map only for 2-D descriptors (its behaviour space is shown in "
                     "<a href=\"#pca\">Behaviour space</a>).")
-    rows = store.generation_rows()
     last = {}
-    for row in rows:
+    for row in store.generation_rows():
         if row.generation > 0 and store.elites(row.generation):
             last[row.side] = row.generation
     vecs = [store._unblob(b) for (b,) in store.conn.execute("SELECT behaviour FROM elites")]
@@ -46,7 +47,7 @@ def _content(ctx: ReportContext) -> str:
     fig = figure(4.8 * len(sides), 4.2)
     axes = np.atleast_1d(fig.subplots(1, len(sides)))
     texts = []
-    rows = []
+    rows: list[list[Any]] = []  # the CSV's
     edges = [np.linspace(lo[d], hi[d], ARCHIVE_BINS + 1) for d in (0, 1)]
     for ax, side in zip(axes, sides, strict=True):
         g = last[side]

@@ -115,9 +115,9 @@ def measure_plot(written: Written, name: str, analyses: Sequence[Analysis | None
         if ax.get_lines():
             ax.legend(fontsize=8 if len(analyses) == 1 else 7)
         ax.xaxis.get_major_locator().set_params(integer=True)
-        gens = {x for line in ax.get_lines() for x in line.get_xdata()}
-        if len(gens) == 1:  # one generation: its tick alone, not fractions around it
-            ax.set_xticks(sorted(gens))
+        ticks = {x for line in ax.get_lines() for x in line.get_xdata()}  # type: ignore[union-attr]
+        if len(ticks) == 1:  # one generation: its tick alone, not fractions around it
+            ax.set_xticks(sorted(ticks))
     return save(fig, written, name)
 
 
