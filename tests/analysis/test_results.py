@@ -88,7 +88,15 @@ def test_seed_robustness_survives_its_json(runs, tmp_path):
     robust = a.to_json()["seed_robustness"]
     assert list(robust) == ["seed", "elo_spearman", "duels_valid_in_both",
                             "mean_fitness_change_red", "mean_absolute_fitness_change_red",
-                            "mean_fitness_change_blue", "mean_absolute_fitness_change_blue"]
+                            "elo_spearman_red", "elo_spearman_p_red",
+                            "mean_fitness_change_blue", "mean_absolute_fitness_change_blue",
+                            "elo_spearman_blue", "elo_spearman_p_blue"]
+    # an analysis stored before the per-side correlations still reads, without them
+    old = {k: v for k, v in robust.items() if not k.startswith("elo_spearman_")}
+    from game.analysis.results import SeedRobustness
+
+    back = SeedRobustness.from_json(old)
+    assert back.side_spearman.red is None and back.elo_spearman == robust["elo_spearman"]
 
 
 def test_a_comparison_survives_its_json(runs):

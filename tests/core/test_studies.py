@@ -222,6 +222,18 @@ def test_the_joint_tournament_tests_every_pair_of_arms_per_matchup(smoke):
             assert t["p_corrected"] == pytest.approx(min(1.0, 6 * t["p"]))
     robust = findings["findings"]["seed_robustness"]["values"]
     assert set(robust) == {"fields-3", "fields-5"} and robust["fields-3"]["seed"] == 7
+    # each side's rho: computed by the section from the stored tournaments, and by the
+    # analysis when it replayed them (two ways to one number)
+    from game import open_run
+    from game.analysis.pipeline import stored
+
+    with open_run(smoke["root"] / "runs/game--fields-3--seed-0") as store:
+        s = stored(store).seed_robustness
+    for side in ("red", "blue"):
+        assert robust["fields-3"][f"elo_spearman_{side}"] == pytest.approx(
+            s.side_spearman.of(side))
+        assert robust["fields-3"][f"elo_spearman_p_{side}"] == pytest.approx(
+            s.side_spearman_p.of(side))
 
 
 def test_a_second_report_reuses_the_joint_tournaments(smoke, monkeypatch):

@@ -17,6 +17,7 @@ Everything reads the run store only.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 from ..config import build
 from ..evaluation import Reporter
@@ -33,7 +34,8 @@ from .tournament import AnalysisError, play, run_config, scores
 def analyze(store: RunStore, generations: list[int] | None = None, *, executor: str = "serial",
             workers: int | None = None, bins: int = 100, bin_size: float = 0.1,
             raw_units: bool = False, robustness_seed: int | None = None,
-            reporter: Reporter | None = None) -> Analysis:
+            reporter: Reporter | None = None,
+            executor_options: dict[str, Any] | None = None) -> Analysis:
     """Play (or reuse) the intergenerational tournament and compute the paper's measures.
 
     Args:
@@ -50,6 +52,7 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
             change (mean and mean absolute fitness change, Spearman of the Elo ratings); not
             negative, not the run's own duel seed (:class:`AnalysisError`).
         reporter: progress of the tournament.
+        executor_options: the executor's options (e.g. a Dask ``scheduler``).
 
     Returns:
         The analysis (its JSON is also stored in meta key ``analysis`` when the store can be
@@ -66,7 +69,8 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     timings: dict[str, float] = {}
 
     t0 = time.perf_counter()
-    t = play(store, generations, executor=executor, workers=workers, reporter=reporter)
+    t = play(store, generations, executor=executor, workers=workers, reporter=reporter,
+             executor_options=executor_options)
     timings["tournament"] = time.perf_counter() - t0
     s = scores(t, domain)
 
@@ -86,7 +90,8 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     robust = None
     if robustness_seed is not None:
         robust = seed_robustness(store, t, ratings, domain, robustness_seed,
-                                 executor=executor, workers=workers, reporter=reporter)
+                                 executor=executor, workers=workers, reporter=reporter,
+                                 executor_options=executor_options)
     result = Analysis(
         generations=Sides(tuple(sorted(t.red_gens)), tuple(sorted(t.blue_gens))),
         elo=ratings.per_generation(t),

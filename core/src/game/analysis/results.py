@@ -249,6 +249,11 @@ class SeedRobustness:
         mean_fitness_change: each side's mean fitness change (replay minus run); None
             without a duel valid in both.
         mean_absolute_fitness_change: each side's mean absolute fitness change, likewise.
+        side_spearman: each side's Spearman correlation of its tasks' Elo in the two
+            tournaments (the paper's "for the 998 Red elites and ... the 999 Blue elites",
+            Hearthbreaker's Table 3 rows); None for an analysis stored before it existed
+            or a side of fewer than 2 tasks.
+        side_spearman_p: its p-value, likewise.
     """
 
     seed: int
@@ -256,6 +261,8 @@ class SeedRobustness:
     duels_valid_in_both: int
     mean_fitness_change: Sides[float | None]
     mean_absolute_fitness_change: Sides[float | None]
+    side_spearman: Sides[float | None] = Sides(None, None)
+    side_spearman_p: Sides[float | None] = Sides(None, None)
 
     def to_json(self) -> dict[str, Any]:
         """The flat JSON object (``mean_fitness_change_red``, ...)."""
@@ -265,6 +272,8 @@ class SeedRobustness:
             out[f"mean_fitness_change_{side}"] = self.mean_fitness_change.of(side)
             out[f"mean_absolute_fitness_change_{side}"] = (
                 self.mean_absolute_fitness_change.of(side))
+            out[f"elo_spearman_{side}"] = self.side_spearman.of(side)
+            out[f"elo_spearman_p_{side}"] = self.side_spearman_p.of(side)
         return out
 
     @staticmethod
@@ -272,15 +281,17 @@ class SeedRobustness:
         """The robustness of :meth:`to_json`'s form."""
         data = _object(data, what)
 
-        def per_side(name: str) -> Sides[float | None]:
-            return Sides(*(_float_or_none(_key(data, f"{name}_{side}", what), f"{what}.{name}")
+        def per_side(name: str, optional: bool = False) -> Sides[float | None]:
+            return Sides(*(_float_or_none(data.get(f"{name}_{side}") if optional else
+                                          _key(data, f"{name}_{side}", what), f"{what}.{name}")
                            for side in SIDES))
 
         return SeedRobustness(
             _int(_key(data, "seed", what), f"{what}.seed"),
             _float(_key(data, "elo_spearman", what), f"{what}.elo_spearman"),
             _int(_key(data, "duels_valid_in_both", what), f"{what}.duels_valid_in_both"),
-            per_side("mean_fitness_change"), per_side("mean_absolute_fitness_change"))
+            per_side("mean_fitness_change"), per_side("mean_absolute_fitness_change"),
+            per_side("elo_spearman", optional=True), per_side("elo_spearman_p", optional=True))
 
 
 # -- game analyze -----------------------------------------------------------------------------

@@ -132,7 +132,8 @@ def sides(store: RunStore, generations: Sequence[int]) -> tuple[dict[int, list[i
 def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str = "main",
          seed: int | None = None, executor: str = "serial", workers: int | None = None,
          reporter: Reporter | None = None, batch: int = 256,
-         descriptor: tuple[str, Mapping[str, Any]] | None = None) -> Tournament:
+         descriptor: tuple[str, Mapping[str, Any]] | None = None,
+         executor_options: Mapping[str, Any] | None = None) -> Tournament:
     """Play (or finish) the tournament ``tag`` between the chosen generations and return it.
 
     Args:
@@ -145,6 +146,7 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
         executor, workers: how duels are evaluated.
         reporter: progress (the CLI shows a bar).
         batch: duels per stored batch.
+        executor_options: the executor's options (e.g. a Dask ``scheduler``).
         descriptor: describe the duels with this descriptor (its name and options) instead
             of the run's, e.g. a study measuring every arm in one behaviour space; the run's
             own duels (described with its descriptor) are then never copied.
@@ -175,7 +177,7 @@ def play(store: RunStore, generations: Sequence[int] | None = None, *, tag: str 
         comps = build(config)
         space = comps.search_space
         genomes = store.decode_genomes(space, {*red_ids, *blue_ids}, what="a task")
-        engine = make_executor(comps, executor, workers)
+        engine = make_executor(comps, executor, workers, **dict(executor_options or {}))
         try:
             ctx = Context(config, comps, store, engine, reporter)
             timings: dict[str, float] = {}

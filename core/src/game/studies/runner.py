@@ -226,13 +226,13 @@ def _one(path: Path, config: RunConfig, label: str, robustness_seed: int | None,
                 + (f", and again with duel seed {robustness_seed}" if robustness_seed is not None
                    else "") + ")")
             analyze(store, executor=executor, workers=workers,
-                    robustness_seed=robustness_seed)
+                    robustness_seed=robustness_seed, executor_options=options)
         if not _measured(store, measure):
             assert measure is not None
             say(f"{label}: describing its tournament with the study's descriptor "
                 f"{measure[0]!r} (the joint measures)")
             play(store, tag=MEASURE_TAG, descriptor=measure, executor=executor,
-                 workers=workers)
+                 workers=workers, executor_options=options)
     return "ran"
 
 

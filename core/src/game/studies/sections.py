@@ -24,11 +24,13 @@ writes its figures as PNG and SVG, its numbers as CSV, and its comparisons as fi
 from __future__ import annotations
 
 import sqlite3
+import warnings
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from ..analysis.elo import rate
 from ..analysis.measures import side_measures
 from ..analysis.points import duel_points
 from ..analysis.report.generations import generation_scores
@@ -438,11 +440,15 @@ def seed_robustness(ctx: StudyContext) -> Section | None:
         if not runs or runs[0].analysis is None or runs[0].analysis.seed_robustness is None:
             continue
         s = runs[0].analysis.seed_robustness
+        rho = side_spearman(runs[0], s.seed)
         rows.append((m.title or "-", runs[0].name, s.seed, s.duels_valid_in_both,
                      s.mean_fitness_change.red, s.mean_fitness_change.blue,
                      s.mean_absolute_fitness_change.red, s.mean_absolute_fitness_change.blue,
+                     rho["red"][0], rho["red"][1], rho["blue"][0], rho["blue"][1],
                      s.elo_spearman))
-        values[m.name or "all"] = s.to_json()
+        values[m.name or "all"] = {**s.to_json(), **{
+            f"elo_spearman_{side}": rho[side][0] for side in SIDES}, **{
+            f"elo_spearman_p_{side}": rho[side][1] for side in SIDES}}
     if not rows:
         return Section(anchor, title, note(
             f"No analysed replay yet: the first replication of {esc(arm)} is analysed with "
@@ -450,7 +456,8 @@ def seed_robustness(ctx: StudyContext) -> Section | None:
     table = ctx.table(anchor, ["match-up", "run", "replay seed", "duels valid in both",
                                "mean change (Red)", "mean change (Blue)",
                                "mean |change| (Red)", "mean |change| (Blue)",
-                               "Spearman rho of Elo"], rows)
+                               "Spearman rho, Red's Elo", "p", "Spearman rho, Blue's Elo", "p",
+                               "Spearman rho, all"], rows)
     ctx.finding("seed_robustness", section=anchor, values=values,
                 paper="Robustness to fixed random seed (Parabellum: mean fitness change 0.04, "
                       "mean absolute 0.18, Spearman 0.963 Red / 0.961 Blue; Hearthbreaker "
@@ -459,8 +466,29 @@ def seed_robustness(ctx: StudyContext) -> Section | None:
     return Section(anchor, title, table + note(
         f"The intergenerational tournament of {esc(ctx.study.arm(arm).title)}'s first "
         "replication, replayed with another duel seed: the change of every duel's fitness "
-        "(replay minus run) and the Spearman rank correlation of the tasks' Elo ratings in "
-        "the two tournaments (Red and Blue together)."))
+        "(replay minus run) and the Spearman rank correlation of each side's tasks' Elo "
+        "ratings in the two tournaments (and of all tasks together), with its p-value."))
+
+
+def side_spearman(run: StudyRun, seed: int) -> dict[str, tuple[float | None, float | None]]:
+    """Each side's Spearman rho (and p) between its tasks' Elo in the run's tournament and in
+    its replay with duel seed ``seed``, both read from the store (nothing is played)."""
+    from scipy.stats import spearmanr  # heavy: imported on first use
+
+    domain = registry().get("domains", run_config(run.reader).plugin)
+    red, blue = _sides_of(run)
+    ratings = [rate(t, scores(t, domain)) for t in (load(run.reader, "main", red, blue),
+                                                    load(run.reader, f"seed-{seed}", red, blue))]
+    out: dict[str, tuple[float | None, float | None]] = {}
+    for side in SIDES:
+        a, b = (getattr(r, side) for r in ratings)
+        with warnings.catch_warnings():  # a constant ranking (tiny runs): NaN, shown as such
+            warnings.simplefilter("ignore")
+            res = spearmanr(a, b) if len(a) >= 2 else None
+        ok = res is not None and np.isfinite(res.statistic)
+        out[side] = ((float(res.statistic), float(res.pvalue)) if ok and res is not None
+                     else (None, None))
+    return out
 
 
 # -- Red generations against Blue generations --------------------------------------------------
