@@ -55,6 +55,12 @@ def test_the_study_is_the_papers(game_plugins):
     game = config_of(study, "paper", "game")
     assert (game.archive, game.sides, game.fitness, game.bootstrap) == ("growing", "alternate",
                                                                         "so", True)
+    # at every scale Random never varies (n_init above the archives' capacity) and the other
+    # arms do (a scale's n_init must not override the random preset's)
+    for scale in ("smoke", "small", "paper"):
+        for arm in ("game", "game-cvt", "mtmb-me", "random"):
+            c = config_of(study, scale, arm)
+            assert (c.n_init > c.n_task * c.n_cell) == (arm == "random"), (scale, arm)
     # small: EfficientNet-Lite0 stands in for CLIP, and the report says so
     assert config_of(study, "small", "game").components["descriptor"] == "efficientnet-lite0"
     assert any("EfficientNet-Lite0" in n and "CLIP" in n for n in study.notes)

@@ -58,6 +58,8 @@ SIDE_COLOURS = {RED: "#c62828", BLUE: "#1f4fb4"}
 GAME_ARM = "game"
 #: morphologies per row of a lineage strip
 STRIP = 14
+#: the core's ``random`` preset: above any archive's capacity, so every candidate is random
+RANDOM_N_INIT = 2**31 - 1
 
 
 def wrestling_variants() -> Study:
@@ -76,13 +78,15 @@ def wrestling_variants() -> Study:
             Arm("mtmb-me", "MTMB-ME", presets=("mtmb-me",),
                 help="MTMB-ME: one generation per side against random opponents, the same "
                      "total evaluations"),
-            Arm("random", "Random", presets=("random",),
+            # n_init again as an arm setting: a scale's settings (its n_init) come after the
+            # arm's presets, and would make Random vary elites as GAME does
+            Arm("random", "Random", presets=("random",), settings={"n_init": RANDOM_N_INIT},
                 help="Random: the robot sampler after the initialisation phase"),
         ),
         scales={
             "smoke": Scale(
                 seeds=1,
-                settings={"n_gen": 2, "n_task": 4, "n_cell": 3, "budget": 24, "n_init": 4,
+                settings={"n_gen": 3, "n_task": 4, "n_cell": 3, "budget": 24, "n_init": 4,
                           "domain.steps": 60, "domain.frame_size": 32,
                           "components.descriptor": "pixels", "descriptor.frames": 5,
                           "descriptor.resolution": 8, "batch_size": 8, "checkpoint_every": 8},
