@@ -26,6 +26,14 @@ def invoke(*args):
 
 # -- the data ----------------------------------------------------------------------------------
 
+def test_an_arm_that_sets_its_variants_key_again_keeps_it():
+    study = Study("toy", "blotto", arms=(Arm("r", presets=("random",),
+                                              settings={"n_init": 2**31 - 1}),),
+                  scales={**SCALES, "small": Scale(settings={"n_init": 10})})
+    (spec,) = study.runs("small")
+    assert spec.settings["n_init"] == 2**31 - 1
+
+
 def test_settings_are_layered_scale_then_arm_then_arm_at_scale_then_matchup():
     study = Study(
         "toy", "blotto",
@@ -53,6 +61,10 @@ def test_settings_are_layered_scale_then_arm_then_arm_at_scale_then_matchup():
     ({"scales": {"smoke": Scale(), "small": Scale()}}, "has no scale 'paper'"),
     ({"scales": {**SCALES, "huge": Scale()}}, "unknown scale 'huge'"),
     ({"robustness_arm": "b"}, "robustness_arm 'b' is not one of its arms"),
+    # a scale's n_init would turn the random preset's arm into GAME
+    ({"arms": (Arm("r", presets=("random",)),),
+      "scales": {**SCALES, "small": Scale(settings={"n_init": 10})}},
+     "scale 'small' sets n_init, which arm 'r''s variant preset 'random' defines"),
 ])
 def test_a_malformed_study_is_one_line(change, message):
     given = {"name": "toy", "plugin": "blotto", "arms": (Arm("a"),), "scales": SCALES, **change}

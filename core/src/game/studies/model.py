@@ -13,7 +13,9 @@ domain's own beside its plugin).
 A run's settings are layered, lowest first: the domain's recommended settings, the scale's
 presets, the arm's presets, the scale's settings, the arm's settings, the arm's settings for
 this scale (``Arm.scales``), the match-up's settings, and the replication's seed
-(``Scale.seed0 + replication``).
+(``Scale.seed0 + replication``). A scale sizes every run (over a domain's ``paper`` preset,
+say); it may not override what an arm's variant preset (``random``, ``me``, ...) defines
+unless the arm sets that key again itself (refused at construction otherwise).
 """
 
 from __future__ import annotations
@@ -24,9 +26,12 @@ from typing import Any
 
 import attrs
 
+from ..config import PRESETS
 from ..errors import ConfigError
 
 SCALES = ("smoke", "small", "paper")
+#: what each of the core's variant presets defines (a scale must not override it)
+VARIANT_KEYS = {name: tuple(preset) for name, preset in PRESETS.items()}
 #: a name of an arm, match-up or study: what a run's folder name is made of
 NAME = re.compile(r"[a-z0-9][a-z0-9_-]*")
 
@@ -229,3 +234,22 @@ def check_study(study: Study) -> None:
     for section in study.sections:
         if not callable(section):
             raise ConfigError(f"{what}: a section is not callable: {section!r}")
+    _check_variants_kept(study, what)
+
+
+def _check_variants_kept(study: Study, what: str) -> None:
+    """Refuse a scale that overrides what an arm's variant preset defines: a scale's
+    settings come after the arms' presets (they size every run, e.g. over a domain's
+    ``paper`` preset), so a scale setting ``n_init`` would silently turn the ``random``
+    preset's arm into GAME. The arm must set such a key again in its own settings."""
+    for arm in study.arms:
+        for preset in arm.presets:
+            defined = VARIANT_KEYS.get(preset, ())
+            for scale_name, scale in study.scales.items():
+                mine = {**arm.settings, **arm.scales.get(scale_name, {})}
+                lost = [k for k in defined if k in scale.settings and k not in mine]
+                if lost:
+                    raise ConfigError(
+                        f"{what}: scale {scale_name!r} sets {', '.join(lost)}, which arm "
+                        f"{arm.name!r}'s variant preset {preset!r} defines; set it again in "
+                        "the arm's settings, or leave it out of the scale")

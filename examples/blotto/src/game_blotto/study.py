@@ -18,7 +18,9 @@ STUDY = Study(
         Arm("game", "GAME", help="GAME: the full algorithm"),
         Arm("mtmb-me", "MTMB-ME", presets=("mtmb-me",),
             help="one-sided MTMB-ME with the same total evaluations"),
-        Arm("random", "Random", presets=("random",), help="random solutions only"),
+        # every scale sets n_init (the archives are small): Random sets its own again
+        Arm("random", "Random", presets=("random",), settings={"n_init": 2**31 - 1},
+            help="random solutions only"),
         Arm("pixels", "GAME (pixels)", settings={"components.descriptor": "pixels"},
             help="GAME with the pooled frames as behaviours instead of the duel's features "
                  "(a descriptor swap, as the paper's GAME-SO (Positions))"),
