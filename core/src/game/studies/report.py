@@ -21,9 +21,9 @@ from .._version import __version__
 from ..analysis.pipeline import stored
 from ..analysis.replay import EXTRA_HINT
 from ..analysis.report.page import (
-    CSS,
     Section,
     Written,
+    document,
     esc,
     note,
     remove_listed,
@@ -155,19 +155,5 @@ def findings(ctx: StudyContext, errors: dict[str, str]) -> dict[str, Any]:
 def study_page(study: Study, scale: str, sections: Sequence[Section]) -> str:
     """The whole page: a header with the title and a link to each section, the sections in
     order, a footer."""
-    title = f"GAME study: {study.name} (scale {scale})"
-    nav = "".join(f'<a href="#{s.anchor}">{esc(s.title)}</a>' for s in sections)
-    body = "".join(f'<section id="{s.anchor}"><h2>{esc(s.title)}</h2>{s.html}</section>'
-                   for s in sections)
-    return (
-        "<!DOCTYPE html>\n"
-        f'<html lang="en"><head><meta charset="utf-8"><title>{esc(title)}</title>'
-        '<meta name="viewport" content="width=device-width, initial-scale=1">'
-        f"<style>{CSS}</style></head><body>"
-        f"<header><h1>{esc(title)}</h1><nav>{nav}</nav></header>"
-        f"{body}"
-        f"<footer>Written by game-core {esc(__version__)} on "
-        f"{time.strftime('%Y-%m-%d %H:%M')} from the study's run stores; the numbers are "
-        "in findings.json.</footer>"
-        "</body></html>\n"
-    )
+    return document(f"GAME study: {study.name} (scale {scale})", sections,
+                    "from the study's run stores; the numbers are in findings.json")

@@ -43,7 +43,7 @@ from ..model import BLUE, RED, SIDES
 from ..plugins import registry
 from .context import StudyContext, StudyRun
 from .model import StudyMatchup
-from .play import round_robin, top_tasks
+from .play import RoundRobin, round_robin, top_tasks
 from .runner import MEASURE_TAG, measure_descriptor
 from .stats import Band, band, mann_whitney
 
@@ -353,14 +353,9 @@ def joint_elo(ctx: StudyContext) -> Section | None:
     parts, csv_rows, test_rows, values = [], [], [], {}
     for m in ctx.problems:
         arms = ctx.by_arm(m)
-        runs = [r for rs in arms.values() for r in rs]
-        if len(arms) < 1 or not runs:
+        if not arms:
             continue
-        red = [(r.name, i) for r in runs for i in top_tasks(r, RED, top)]
-        blue = [(r.name, i) for r in runs for i in top_tasks(r, BLUE, top)]
-        ctx.say(f"study report: joint tournament {ctx.title(m, '')}: {len(red)} x {len(blue)} "
-                "duels")
-        rr = round_robin(ctx, runs, red, blue, key=ctx.slug(m, "joint-elo"))
+        rr = joint_round_robin(ctx, m, top)
         groups = {arm: [v for r in rs for v in rr.elo_of(r.name)] for arm, rs in arms.items()}
         tests = mann_whitney(groups)
         fig = figure(max(4.0, 1.1 * len(arms) + 1.5), 3.6)
@@ -422,6 +417,18 @@ def joint_elo(ctx: StudyContext) -> Section | None:
         "p multiplied by the number of pairs (Bonferroni); stars on the corrected p: "
         "* p &lt; 0.05, ** p &lt; 0.01, *** p &lt; 0.001, ns not significant (above each "
         "box: against the first arm)."))
+
+
+def joint_round_robin(ctx: StudyContext, m: StudyMatchup, top: int) -> RoundRobin:
+    """The round-robin of :func:`joint_elo` on one match-up: the ``top`` best tasks of each
+    side of every usable run (by their run's own Elo), every Red pick against every Blue pick
+    (cached: a domain's section reading it, e.g. Wrestling's lineage, plays nothing)."""
+    runs = [r for rs in ctx.by_arm(m).values() for r in rs]
+    red = [(r.name, i) for r in runs for i in top_tasks(r, RED, top)]
+    blue = [(r.name, i) for r in runs for i in top_tasks(r, BLUE, top)]
+    ctx.say(f"study report: joint tournament{' of ' + m.title if m.name else ''}: "
+            f"{len(red)} x {len(blue)} duels")
+    return round_robin(ctx, runs, red, blue, key=ctx.slug(m, "joint-elo"))
 
 
 # -- seed robustness ---------------------------------------------------------------------------

@@ -43,9 +43,8 @@ from game.studies import (
     note,
     one_hot,
     quartiles,
-    round_robin,
+    sections,
     species_per_generation,
-    top_tasks,
 )
 from game.studies.stats import mann_whitney
 
@@ -64,7 +63,6 @@ RANDOM_N_INIT = 2**31 - 1
 
 def wrestling_variants() -> Study:
     """The study (module docstring)."""
-    from game.studies import sections
 
     options = {"top": 10, "frames": (1, 2, 3, 4, 5), "frame_replications": 20,
                "species": 5, "species_n_init": 5, "species_seed": 0}
@@ -343,10 +341,7 @@ def lineage(ctx: StudyContext) -> Section | None:
         runs = [r for rs in arms.values() for r in rs]
         if not runs:
             continue
-        # the picks and key of sections.joint_elo: its cached round-robin
-        red = [(r.name, i) for r in runs for i in top_tasks(r, RED, top)]
-        blue = [(r.name, i) for r in runs for i in top_tasks(r, BLUE, top)]
-        rr = round_robin(ctx, runs, red, blue, key=ctx.slug(m, "joint-elo"))
+        rr = sections.joint_round_robin(ctx, m, top)  # the joint Elo section's, cached
         by_name = {r.name: r for r in runs}
         found = {}
         for side in SIDES:

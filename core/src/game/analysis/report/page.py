@@ -249,10 +249,15 @@ footer { margin-top: 3em; color: #777; font-size: 0.85em; }
 
 
 def page(store: RunStore, sections: Sequence[Section]) -> str:
-    """The whole page: a header with the title and a link to each section, the sections in
-    order, a footer."""
+    """The whole page of a run's report (:func:`document`)."""
     config = store.meta("config")
-    title = f"GAME report: {store.path.parent.name} ({config.get('plugin', '?')})"
+    return document(f"GAME report: {store.path.parent.name} ({config.get('plugin', '?')})",
+                    sections, "from the run store alone")
+
+
+def document(title: str, sections: Sequence[Section], source: str) -> str:
+    """A whole page: a header with ``title`` and a link to each section, the sections in
+    order, a footer saying what wrote it, when, and from what (``source``)."""
     nav = "".join(f'<a href="#{s.anchor}">{esc(s.title)}</a>' for s in sections)
     body = "".join(f'<section id="{s.anchor}"><h2>{esc(s.title)}</h2>{s.html}</section>'
                    for s in sections)
@@ -264,6 +269,6 @@ def page(store: RunStore, sections: Sequence[Section]) -> str:
         f"<header><h1>{esc(title)}</h1><nav>{nav}</nav></header>"
         f"{body}"
         f"<footer>Written by game-core {esc(__version__)} on "
-        f"{time.strftime('%Y-%m-%d %H:%M')} from the run store alone.</footer>"
+        f"{time.strftime('%Y-%m-%d %H:%M')} {esc(source)}.</footer>"
         "</body></html>\n"
     )
