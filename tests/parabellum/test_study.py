@@ -48,7 +48,8 @@ def test_the_study_is_registered_with_the_papers_seven_arms(parabellum):
         assert "robustness_seed" in opts and opts["top"] >= 1
     names = [getattr(f, "__name__", "") for f in study.sections]
     assert names == ["overview", "measures_size_complexity_novelty", "joint_coverage",
-                     "joint_elo", "seed_robustness", "atomic_trends", "arms_race"]
+                     "joint_elo", "generation_heatmap", "seed_robustness", "atomic_trends",
+                     "arms_race"]
     assert len(study.runs("paper")) == 21 and len(study.runs("small")) == 7
 
 
