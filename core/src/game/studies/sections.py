@@ -314,27 +314,31 @@ def _sides_of(run: StudyRun) -> tuple[Any, Any]:
 
 def _panels(ctx: StudyContext, m: StudyMatchup, measured: dict[str, list[Any]],
             own: set[str]) -> str:
-    """One scatter panel per run (a row per arm, a column per replication), Red's points."""
+    """One scatter panel per run (a row per arm, a column per replication; with one
+    replication, the arms side by side, four to a row), Red's points."""
     arms = list(measured)
-    n_col = max(len(v) for v in measured.values())
-    fig = figure(2.4 * n_col + 0.6, 2.3 * len(arms))
-    axes = np.atleast_2d(fig.subplots(len(arms), n_col, squeeze=False))
-    for i, arm in enumerate(arms):
-        for j in range(n_col):
-            ax = axes[i, j]
-            ax.set_xticks([])
-            ax.set_yticks([])
-            if j >= len(measured[arm]):
-                ax.set_axis_off()
-                continue
-            run, _, points = measured[arm][j]
-            xy = points.of(RED).reshape(-1, 2)
-            xy = xy[np.isfinite(xy).all(axis=1)]
-            ax.scatter(xy[:, 0], xy[:, 1], s=2, color=SIDE_COLOURS[RED], alpha=0.5,
-                       edgecolors="none")
-            ax.set(xlim=(-0.02, 1.02), ylim=(-0.02, 1.02))
-            label = ctx.study.arm(arm).title + (" (own plane)" if arm in own else "")
-            ax.set_title(f"{label}, seed {run.spec.seed}", fontsize=7)
+    n_rep = max(len(v) for v in measured.values())
+    cells = [(arm, j) for arm in arms for j in range(n_rep)]
+    n_col = n_rep if n_rep > 1 else min(4, len(arms))
+    n_row = len(arms) if n_rep > 1 else -(-len(arms) // n_col)
+    fig = figure(2.4 * n_col + 0.6, 2.4 * n_row)
+    axes = np.atleast_2d(fig.subplots(n_row, n_col, squeeze=False)).ravel()
+    for ax in axes:
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_axis_off()
+    for ax, (arm, j) in zip(axes, cells, strict=False):
+        if j >= len(measured[arm]):
+            continue
+        ax.set_axis_on()
+        run, _, points = measured[arm][j]
+        xy = points.of(RED).reshape(-1, 2)
+        xy = xy[np.isfinite(xy).all(axis=1)]
+        ax.scatter(xy[:, 0], xy[:, 1], s=2, color=SIDE_COLOURS[RED], alpha=0.5,
+                   edgecolors="none")
+        ax.set(xlim=(-0.02, 1.02), ylim=(-0.02, 1.02))
+        label = ctx.study.arm(arm).title + (" (own plane)" if arm in own else "")
+        ax.set_title(f"{label}, seed {run.spec.seed}", fontsize=7)
     return ctx.figure(fig, ctx.slug(m, "pca-panels"),
                       ctx.title(m, "tournament behaviours per arm and replication")) + note(
         "Each panel: one run's intergenerational-tournament duels on the shared plane "
