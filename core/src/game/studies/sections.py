@@ -520,9 +520,13 @@ def generation_heatmap(ctx: StudyContext) -> Section | None:
         maps = {a: g for a, g in maps.items() if len(g.red) > 1 or len(g.blue) > 1}
         if not maps:
             continue
-        fig = figure(3.4 * len(maps) + 0.8, 3.2)
-        axes = np.atleast_1d(fig.subplots(1, len(maps), squeeze=False)[0])
-        for ax, (arm, g) in zip(axes, maps.items(), strict=True):
+        n_col = min(4, len(maps))  # four panels to a row
+        n_row = -(-len(maps) // n_col)
+        fig = figure(3.4 * n_col + 0.8, 3.2 * n_row)
+        axes = np.atleast_2d(fig.subplots(n_row, n_col, squeeze=False)).ravel()
+        for ax in axes[len(maps):]:
+            ax.set_axis_off()
+        for ax, (arm, g) in zip(axes, maps.items(), strict=False):
             im = ax.imshow(g.mean, vmin=0, vmax=1, cmap="RdBu_r", origin="lower",
                            aspect="auto")
             ax.set_xticks(range(len(g.blue)), [str(b) for b in g.blue], fontsize=7)
@@ -541,7 +545,7 @@ def generation_heatmap(ctx: StudyContext) -> Section | None:
                                  int(g.valid[i, j]), int(g.duels[i, j])))
             values.setdefault(m.name or "all", {})[arm] = {
                 "red": list(g.red), "blue": list(g.blue), "mean_red_score": g.mean}
-        fig.colorbar(im, ax=list(axes), label="mean Red score")
+        fig.colorbar(im, ax=list(axes[:len(maps)]), label="mean Red score")
         parts.append(f"<h3>{esc(m.title)}</h3>" if m.name else "")
         parts.append(ctx.figure(fig, ctx.slug(m, "generations"),
                                 ctx.title(m, "Red generations against Blue generations")))
