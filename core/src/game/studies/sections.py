@@ -284,17 +284,15 @@ def _by_descriptor(ctx: StudyContext, m: StudyMatchup
     tournament it forms a group of its own descriptor."""
     groups: dict[str, list[tuple[StudyRun, str]]] = {}
     main: tuple[str, dict[str, Any]] | None = None
-    for runs in ctx.by_arm(m).values():
-        for r in runs:
-            assert r.store is not None
-            mine = measure_descriptor(run_config(r.store))
-            main = main or mine
-            if mine == main:
-                groups.setdefault(main[0], []).append((r, "main"))
-            elif _has_tournament(r, MEASURE_TAG):
-                groups.setdefault(main[0], []).append((r, MEASURE_TAG))
-            else:
-                groups.setdefault(mine[0], []).append((r, "main"))
+    for r in ctx.usable(m):
+        mine = measure_descriptor(run_config(r.reader))
+        main = main or mine
+        if mine == main:
+            groups.setdefault(main[0], []).append((r, "main"))
+        elif _has_tournament(r, MEASURE_TAG):
+            groups.setdefault(main[0], []).append((r, MEASURE_TAG))
+        else:
+            groups.setdefault(mine[0], []).append((r, "main"))
     return groups
 
 
@@ -427,7 +425,7 @@ def joint_round_robin(ctx: StudyContext, m: StudyMatchup, top: int) -> RoundRobi
     """The round-robin of :func:`joint_elo` on one match-up: the ``top`` best tasks of each
     side of every usable run (by their run's own Elo), every Red pick against every Blue pick
     (cached: a domain's section reading it, e.g. Wrestling's lineage, plays nothing)."""
-    runs = [r for rs in ctx.by_arm(m).values() for r in rs]
+    runs = ctx.usable(m)  # arm by arm, seed by seed (the study's run order)
     red = [(r.name, i) for r in runs for i in top_tasks(r, RED, top)]
     blue = [(r.name, i) for r in runs for i in top_tasks(r, BLUE, top)]
     ctx.say(f"study report: joint tournament{' of ' + m.title if m.name else ''}: "

@@ -210,7 +210,7 @@ def velocity_pca(ctx: StudyContext) -> Section | None:
     parts, rows, values = [], [], {}
     for m in ctx.problems:
         arms = ctx.by_arm(m)
-        runs = [r for rs in arms.values() for r in rs]
+        runs = ctx.usable(m)
         if not runs:
             continue
         ctx.say(f"study report: one plane over {len(runs)} runs, coloured by velocity")
@@ -337,8 +337,7 @@ def lineage(ctx: StudyContext) -> Section | None:
     top = int(ctx.options.get("top", 10))
     parts, rows, values = [], [], {}
     for m in ctx.problems:
-        arms = ctx.by_arm(m)
-        runs = [r for rs in arms.values() for r in rs]
+        runs = ctx.usable(m)
         if not runs:
             continue
         rr = sections.joint_round_robin(ctx, m, top)  # the joint Elo section's, cached
