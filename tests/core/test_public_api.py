@@ -11,13 +11,15 @@ import sys
 from pathlib import Path
 
 import game
+import game.neural
 import game.studies
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PLUGIN_SOURCES = sorted([*ROOT.glob("plugins/*/src/**/*.py"), *ROOT.glob("examples/*/src/**/*.py")])
-# game.studies is public for plugins' studies, with the submodules it names
-ALLOWED_MODULES = {"game", "game.testing", "game.studies",
+# game.studies is public for plugins' studies, with the submodules it names; game.neural for
+# domains whose genomes are neural policies
+ALLOWED_MODULES = {"game", "game.testing", "game.studies", "game.neural",
                    *(f"game.studies.{m}" for m in game.studies.PUBLIC_MODULES)}
 
 
@@ -45,6 +47,10 @@ def core_imports(source: str) -> list[tuple[int, str]]:
                 for alias in node.names:
                     if alias.name not in (*game.studies.__all__, *game.studies.PUBLIC_MODULES):
                         problems.append((node.lineno, f"from game.studies import {alias.name}"))
+            elif node.module == "game.neural":
+                for alias in node.names:
+                    if alias.name not in game.neural.__all__:
+                        problems.append((node.lineno, f"from game.neural import {alias.name}"))
     return problems
 
 
@@ -62,11 +68,14 @@ def test_the_checker_finds_each_kind_of_reach_into_the_core():
         "from game.studies.stats import band\n"
         "from game.studies import load_study\n"
         "from game.studies.runner import run_study\n"
+        "from game.neural import MLP, choose\n"
+        "from game.neural import _structure\n"
     )
     assert sorted(core_imports(source)) == [
         (4, "from game.store import ..."), (5, "import game.config"),
         (7, "from game import registry"), (8, "from game.plugins import ..."),
         (11, "from game.studies import load_study"), (12, "from game.studies.runner import ..."),
+        (14, "from game.neural import _structure"),
     ]
 
 

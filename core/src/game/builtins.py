@@ -12,6 +12,7 @@ from .descriptors import FeaturesDescriptor, PixelsDescriptor
 from .executors import ProcessExecutor, SerialExecutor
 from .hookspecs import hookimpl
 from .loggers import CsvLogger, JsonlLogger
+from .neural import register as register_neural
 from .options import Option
 from .studies.commands import study
 
@@ -63,6 +64,13 @@ def register_descriptors(register):
                  "metric": Option("cosine", choices=("euclidean", "cosine"))},
         help="average-pooled frames from the domain's renderer, concatenated",
     )
+
+
+@hookimpl(trylast=True)
+def register_variations(register):
+    """The neural-policy operators (``game.neural``), for any domain whose genomes are MLP
+    weights."""
+    register_neural(register)
 
 
 @hookimpl(trylast=True)
