@@ -1,0 +1,190 @@
+"""The OpenSpiel duel: two neural policies play one game, a whole batch in lockstep.
+
+Seats: Red is OpenSpiel's player 0 (it moves first in connect four, tic-tac-toe and Kuhn
+poker), Blue player 1. The asymmetry is the game's own: Red's archives hold first movers,
+Blue's second movers, and a Red and a Blue policy are never compared on the same seat.
+
+Per step, every duel of the batch whose next node is a chance node draws its outcome from
+OpenSpiel's probabilities with the duel's own ``numpy.random.default_rng(seed)``; then all
+duels where Red is to move are evaluated in **one** ``MLP.forward`` call (one policy per row),
+then all duels where Blue is to move. A policy reads the observation tensor (or the
+information-state tensor, ``domain.input``) of its own seat and outputs one logit per
+distinct action; :func:`game.neural.choose` picks the best legal one (``sampling=greedy``) or
+draws from the softmax over the legal ones (``sampling=sample``, a uniform from the duel's own
+generator per move). A duel's outcome thus depends on its two genomes and its seed only,
+never on its batch-mates.
+
+Fitness: each seat's return divided by the game's largest absolute utility, so fitness lies
+in ``[-1, 1]`` (connect four, tic-tac-toe: win 1, draw 0, loss -1; Kuhn poker: chips won / 2;
+Leduc poker: chips won / 13); zero-sum games give ``fitness_blue = -fitness_red``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+from game import Evaluator, Outcome
+from game.neural import ENCODING, MLP, choose
+
+from . import games
+
+TRAJECTORY = "openspiel-history"
+#: the action histogram has at most this many bins per side (actions are binned evenly)
+MAX_BINS = 32
+
+
+def n_bins(game: Any) -> int:
+    """Bins of each side's action histogram: the distinct actions, at most ``MAX_BINS``."""
+    return min(int(game.num_distinct_actions()), MAX_BINS)
+
+
+class Duel(Evaluator):
+    """Plays batches of OpenSpiel games between Red's (player 0) and Blue's (player 1) MLPs.
+
+    Features (for the core's ``features`` descriptor): ``length``, the number of moves the
+    players made over the game's longest possible game (chance outcomes not counted), and
+    ``actions``, the share of Red's moves on each action bin, then Blue's (each side's shares
+    sum to 1; the game's distinct actions in order, binned evenly into at most 32 bins).
+    The trajectory is the whole history (chance outcomes included) as int32: the renderer
+    replays it with OpenSpiel.
+    """
+
+    phenotype: ClassVar[str] = ENCODING
+    trajectory: ClassVar[str] = TRAJECTORY
+    raises_invalid: ClassVar[bool] = True
+
+    def __init__(self, game: str = "connect_four", input: str = "auto",
+                 sampling: str = "greedy", hidden: str = "32", activation: str = "tanh"):
+        if sampling not in ("greedy", "sample"):
+            raise ValueError(f"domain.sampling must be greedy or sample, got {sampling!r}")
+        self.options = {"game": game, "input": input, "sampling": sampling, "hidden": hidden,
+                        "activation": activation}
+        self._setup()
+
+    def _setup(self) -> None:
+        o = self.options
+        self.game = games.load(o["game"])
+        self.input = games.input_kind(self.game, o["input"])
+        self.sampling = o["sampling"]
+        self.n_actions = int(self.game.num_distinct_actions())
+        self.mlp = MLP(games.input_size(self.game, self.input), self.n_actions, o["hidden"],
+                       o["activation"])
+        self.scale = games.utility_scale(self.game)
+        self.bins = n_bins(self.game)
+        self._bin_of = (np.arange(self.n_actions) * self.bins) // self.n_actions
+        self.n_steps = int(self.game.max_game_length())
+        self.features = {"length": 1, "actions": 2 * self.bins}
+        self.outcome_bytes = 4 * (self.n_steps + 8)
+        self.pair_measures: tuple[str, ...] = (
+            ("exploitability", "nash_conv")
+            if games.short_name(o["game"]) in games.EXPLOITABLE else ())
+        self._observer: Any = None
+
+    # pickled (the process executor's workers) as its options: pyspiel observers do not pickle
+    def __getstate__(self) -> dict[str, Any]:
+        return {"options": dict(self.options)}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.options = state["options"]
+        self._setup()
+
+    def observe(self, state: Any, player: int) -> np.ndarray:
+        """``player``'s view of ``state``: the flat float32 tensor its policy reads (a view
+        of a buffer the next call overwrites)."""
+        if self._observer is None:
+            self._observer = games.observer(self.game, self.input)
+        self._observer.set_from(state, player)
+        return self._observer.tensor
+
+    def evaluate(self, matchups):
+        """One outcome per matchup, played in lockstep (see the module docstring)."""
+        matchups = list(matchups)
+        n_params = self.mlp.n_params
+        outcomes: list[Outcome | None] = [None] * len(matchups)
+        playing = []
+        for i, m in enumerate(matchups):
+            reason = _bad_genome(m.red, n_params) or _bad_genome(m.blue, n_params)
+            if reason:
+                outcomes[i] = Outcome.invalid(reason)
+            else:
+                playing.append(i)
+        if playing:
+            for i, outcome in zip(playing, self._play([matchups[i] for i in playing]),
+                                  strict=True):
+                outcomes[i] = outcome
+        return outcomes
+
+    def _play(self, matchups: list[Any]) -> list[Outcome]:
+        n = len(matchups)
+        genomes = (np.stack([np.asarray(m.red, dtype=np.float32) for m in matchups]),
+                   np.stack([np.asarray(m.blue, dtype=np.float32) for m in matchups]))
+        rngs = [np.random.default_rng(m.seed) for m in matchups]
+        states = [self.game.new_initial_state() for _ in range(n)]
+        counts = np.zeros((n, 2, self.bins), dtype=np.int64)
+        sample = self.sampling == "sample"
+        obs = np.empty((n, self.mlp.n_in), dtype=np.float32)
+        mask = np.zeros((n, self.n_actions), dtype=bool)
+        live = list(range(n))
+        while live:
+            for i in live:
+                state = states[i]
+                while state.is_chance_node():
+                    state.apply_action(_chance(state, rngs[i]))
+            live = [i for i in live if not states[i].is_terminal()]
+            for player in (0, 1):
+                rows = [i for i in live if states[i].current_player() == player]
+                if not rows:
+                    continue
+                k = len(rows)
+                mask[:k] = False
+                for j, i in enumerate(rows):
+                    obs[j] = self.observe(states[i], player)
+                    mask[j, states[i].legal_actions(player)] = True
+                logits = self.mlp.forward(genomes[player][rows], obs[:k])
+                u = np.array([rngs[i].random() for i in rows]) if sample else None
+                actions = choose(logits, mask[:k], u)
+                for i, action in zip(rows, actions.tolist(), strict=True):
+                    states[i].apply_action(action)
+                    counts[i, player, self._bin_of[action]] += 1
+        return [self._outcome(state, c) for state, c in zip(states, counts, strict=True)]
+
+    def _outcome(self, state: Any, counts: np.ndarray) -> Outcome:
+        returns = state.returns()
+        moves = counts.sum(axis=1, keepdims=True)
+        shares = counts / np.maximum(moves, 1)
+        return Outcome(
+            float(returns[0]) / self.scale, float(returns[1]) / self.scale,
+            features={"length": np.array([moves.sum() / max(self.n_steps, 1)], np.float32),
+                      "actions": shares.astype(np.float32).ravel()},
+            trajectory=np.asarray(state.history(), dtype=np.int32),
+        )
+
+    # -- OpenSpiel's own evaluation (``game analyze``) ------------------------------------
+
+    def measure_pair(self, red_genome: Any, blue_genome: Any) -> dict[str, float]:
+        """Exploitability and NashConv of the joint policy (Red's MLP as player 0, Blue's as
+        player 1), for the games in :data:`games.EXPLOITABLE`; ``{}`` for the others."""
+        if not self.pair_measures:
+            return {}
+        from .exploit import measures
+
+        return measures(self, red_genome, blue_genome)
+
+
+def _chance(state: Any, rng: np.random.Generator) -> int:
+    """A chance outcome drawn from its probabilities (inverse CDF of one uniform)."""
+    outcomes = state.chance_outcomes()
+    probs = np.array([p for _, p in outcomes], dtype=np.float64)
+    cdf = np.cumsum(probs)
+    pick = int(np.searchsorted(cdf, rng.random() * cdf[-1], side="right"))
+    return int(outcomes[min(pick, len(outcomes) - 1)][0])
+
+
+def _bad_genome(genome: Any, n_params: int) -> str:
+    g = np.asarray(genome)
+    if g.ndim != 1 or g.shape[0] != n_params:
+        return f"expected a policy of {n_params} weights, got shape {g.shape}"
+    if not np.isfinite(g).all():
+        return "policy weights must be finite"
+    return ""
