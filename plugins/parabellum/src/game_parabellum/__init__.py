@@ -23,13 +23,15 @@ from game import Option, hookimpl
 from .battle import ACTION_KINDS, GEOMETRIES, MAX_UNITS_PER_TYPE, UNITS
 from .descriptors import VARIANTS, Handcrafted, Positions
 from .evaluator import FITNESS, Battle, BattleRecord
+from .neural import ACTIONS, CONTROLLERS, N_ACT, N_OBS, OBSERVATION, check_controller
 from .render import MapRenderer
 from .trees import TreeError, parse, unparse
 from .variation import Mutation, Trees
 
 __version__ = "0.1.0"
-__all__ = ["ACTION_KINDS", "UNITS", "Battle", "BattleRecord", "Handcrafted", "MapRenderer",
-           "Mutation", "Positions", "TreeError", "Trees", "parse", "red_score", "unparse"]
+__all__ = ["ACTIONS", "ACTION_KINDS", "CONTROLLERS", "OBSERVATION", "UNITS", "Battle",
+           "BattleRecord", "Handcrafted", "MapRenderer", "Mutation", "Positions", "TreeError",
+           "Trees", "parse", "red_score", "unparse"]
 
 #: settings for a first try (``game run --plugin parabellum``): a couple of minutes on 2 cores
 CONFIG = {"n_gen": 2, "n_task": 8, "n_cell": 5, "budget": 256, "n_init": 64}
@@ -48,11 +50,55 @@ def red_score(fitness_red: float, fitness_blue: float) -> float:
     return 0.5 + (fitness_red - fitness_blue) / 2
 
 
+#: ``domain.controller``, declared by the search space, the variation and the evaluator
+CONTROLLER = Option("bt", choices=CONTROLLERS,
+                    help="bt: every unit of a side runs the side's behaviour tree (the "
+                         "paper's); neural: the side's MLP over each unit's observation "
+                         "(game.neural weights; the highest-logit valid action)")
+
+
+def _neural_options():
+    from game.neural import policy_options
+
+    return policy_options()
+
+
+def search_space(controller: str = "bt", init_depth: int = 3, init_shape: str = "reference",
+                 hidden: str = "32", activation: str = "tanh", density: float = 1.0):
+    """Trees (``controller = "bt"``) or :class:`game.neural.NeuralPolicies` of the neural
+    controller's network (``"neural"``: :mod:`game_parabellum.neural`)."""
+    check_controller(controller)
+    if controller == "bt":
+        return Trees(init_depth=init_depth, init_shape=init_shape)
+    from game.neural import NeuralPolicies
+
+    return NeuralPolicies.build(red=(N_OBS, N_ACT), hidden=hidden, activation=activation,
+                                density=density)
+
+
+def variation(controller: str = "bt", iso_sigma: float = 0.01, line_sigma: float = 0.2,
+              prune: float = 0.01, grow: float = 0.01):
+    """The paper's tree operators (``"bt"``) or the core's Iso+LineDD on the network's
+    weights (``"neural"``)."""
+    check_controller(controller)
+    if controller == "bt":
+        return Mutation()
+    from game.neural import IsoLineDD
+
+    return IsoLineDD(iso_sigma=iso_sigma, line_sigma=line_sigma, prune=prune, grow=grow)
+
+
+def battle(controller: str = "bt", hidden: str = "32", activation: str = "tanh", **options):
+    """The JAX battle with either controller."""
+    return Battle(controller=controller, hidden=hidden, activation=activation, **options)
+
+
 @hookimpl
 def register_search_spaces(register):
-    """Behaviour trees of at most 100 leaves."""
-    register("parabellum", Trees,
-             options={"init_depth": Option(3, min=0, max=10, help="random trees' depth"),
+    """Behaviour trees of at most 100 leaves, or the neural controller's weights."""
+    register("parabellum", search_space,
+             options={"controller": CONTROLLER, **_neural_options(),
+                      "init_depth": Option(3, min=0, max=10, help="random trees' depth"),
                       "init_shape": Option("reference", choices=("reference", "ours"),
                                            help="reference: depth U{0..max} per level, 2-3 "
                                                 "children, cleaned; ours: 1-4 children, "
@@ -64,14 +110,27 @@ def register_search_spaces(register):
 @hookimpl
 def register_variations(register):
     """The paper's delete / add / change / replace / crossover operators."""
-    register("parabellum", Mutation,
-             help="delete 35 %, add 21 %, change 7 %, replace 7 %, crossover 30 %")
+    register("parabellum", variation,
+             options={"controller": CONTROLLER,
+                      "iso_sigma": Option(0.01, min=0.0, max=100.0,
+                                          help="neural: Iso+LineDD's isotropic noise"),
+                      "line_sigma": Option(0.2, min=0.0, max=100.0,
+                                           help="neural: noise along the parents' line"),
+                      "prune": Option(0.01, min=0.0, max=1.0,
+                                      help="neural: probability of removing a connection"),
+                      "grow": Option(0.01, min=0.0, max=1.0,
+                                     help="neural: probability of adding a connection")},
+             help="bt: delete 35 %, add 21 %, change 7 %, replace 7 %, crossover 30 %; "
+                  "neural: Iso+LineDD with prune/grow (game.neural)")
 
 
 @hookimpl
 def register_evaluators(register):
     """The JAX battle."""
-    register("parabellum", Battle, options={
+    neural = _neural_options()
+    register("parabellum", battle, options={
+        "controller": CONTROLLER, "hidden": neural["hidden"],
+        "activation": neural["activation"],
         "steps": Option(100, min=1, max=10_000, help="battle steps"),
         "units": Option(32, min=1, max=MAX_UNITS_PER_TYPE, help="units per type and side"),
         "probes": Option(4, min=1, max=1000, help="steps whose positions are features"),

@@ -295,8 +295,20 @@ def stack_programs(pairs: Sequence[tuple[dict, dict]]) -> dict[str, np.ndarray]:
 
 # -- the compiled battle -----------------------------------------------------------------------
 
+def action_program() -> dict[str, np.ndarray]:
+    """The neural controller's action head (:data:`game_parabellum.neural.ACTIONS`) compiled
+    as tree leaves: per :data:`PROGRAM_FIELDS`, ``(N_ACT,)`` arrays (the validity column,
+    kind, criterion, ... and atomic id of each action)."""
+    from . import neural as NN
+
+    prog = compile_tree(("F", tuple(NN.action_leaves())))
+    return {f: prog[f][:NN.N_ACT] for f in PROGRAM_FIELDS}
+
+
 @functools.cache
-def battle_function(n: int, steps: int, stop_after: str = "", geometry: str = "near"):
+def battle_function(n: int, steps: int, stop_after: str = "", geometry: str = "near",
+                    controllers: tuple[str, str] = ("bt", "bt"), hidden: tuple[int, ...] = (32,),
+                    activation: str = "tanh"):
     """The jitted, batched battle for ``n`` units per type per side and ``steps`` steps.
 
     The returned function takes ``positions (B, 10n, 2)`` float32, ``seeds (B,)`` uint32 and
@@ -317,6 +329,14 @@ def battle_function(n: int, steps: int, stop_after: str = "", geometry: str = "n
     positions are clipped to the map, units are pushed apart once (``dp_i = 0.01 sum_j (p_i -
     p_j) max(0, (r_i + r_j) / d_ij - 1)``, radii :data:`RADIUS`, a dead unit's 0) and clipped
     again. (Moving away stays a step of the unit's speed, as in ours.)
+
+    ``controllers`` (Red's, Blue's): ``"bt"`` plays the side's tree; ``"neural"`` its network
+    (:mod:`game_parabellum.neural`: an MLP of ``hidden`` widths and ``activation`` over each
+    unit's observation; the highest-logit valid action of the action head), then every later
+    phase is the same code. With a neural side the function takes a fourth argument,
+    ``weights (B, 2, P)`` float32 (Red's and Blue's flat weights; a tree side's row is
+    ignored), and a tree side's ``programs`` are ignored by a neural side. Both ``"bt"`` (the
+    default) traces exactly the tree battle.
     """
     import jax
     import jax.numpy as jnp
@@ -357,10 +377,22 @@ def battle_function(n: int, steps: int, stop_after: str = "", geometry: str = "n
     def with_any(x):  # (N, 2, 5) -> (N, 2, 6)
         return jnp.concatenate([x, x.any(-1, keepdims=True)], axis=-1)
 
-    def one(pos0, seed, prog):
+    any_bt = "bt" in controllers
+    any_nn = "neural" in controllers
+    if any_nn:
+        from . import neural as NN
+
+        net = NN.mlp(hidden, activation)
+        head = {f: jnp.asarray(v) for f, v in action_program().items()}
+        # per unit: does it play its side's tree? (a mixed duel: one side each)
+        tree_unit = jnp.asarray(np.array([controllers[s_] == "bt" for s_ in u["side"]]))
+        slots = jnp.asarray(NN.SLOTS)
+
+    def one(pos0, seed, prog, w=None):
         key = jax.random.key(seed)
-        p_side = {f: prog[f][side] for f in PROGRAM_FIELDS}  # (N, L): each unit's own tree
-        n_iter = jnp.max(prog["n_leaves"])
+        if any_bt:
+            p_side = {f: prog[f][side] for f in PROGRAM_FIELDS}  # (N, L): each unit's tree
+            n_iter = jnp.max(prog["n_leaves"])
 
         def step(carry, t):
             pos, h, cd, tpos, tset, counts, atoms = carry
@@ -420,23 +452,47 @@ def battle_function(n: int, steps: int, stop_after: str = "", geometry: str = "n
                 worn = h - 1e-6 * (t % 2)  # a changing state: nothing is constant-folded
                 return (drift, worn, cd, tpos, tset, counts, atoms), (drift, worn)
 
-            # the tree walk: one pass over the leaves in preorder, following the jump tables
-            def tick(k, c):
-                ptr, chosen = c
-                at = ptr == k
-                r = table[ar, p_side["col"][:, k]]
-                take = at & r & (p_side["is_action"][:, k] == 1)
-                nxt = jnp.where(r, p_side["on_true"][:, k], p_side["on_false"][:, k])
-                return (jnp.where(at, jnp.where(take, L, nxt), ptr),
-                        jnp.where(take, k, chosen))
+            if any_bt:
+                # the tree walk: one pass over the leaves in preorder, following the jump tables
+                def tick(k, c):
+                    ptr, chosen = c
+                    at = ptr == k
+                    r = table[ar, p_side["col"][:, k]]
+                    take = at & r & (p_side["is_action"][:, k] == 1)
+                    nxt = jnp.where(r, p_side["on_true"][:, k], p_side["on_false"][:, k])
+                    return (jnp.where(at, jnp.where(take, L, nxt), ptr),
+                            jnp.where(take, k, chosen))
 
-            _, chosen = jax.lax.fori_loop(
-                0, n_iter, tick, (jnp.zeros(N, jnp.int32), jnp.full(N, -1, jnp.int32)))
-            acting = alive & (chosen >= 0)
-            ci = jnp.maximum(chosen, 0)
+                _, chosen = jax.lax.fori_loop(
+                    0, n_iter, tick, (jnp.zeros(N, jnp.int32), jnp.full(N, -1, jnp.int32)))
+            if any_nn:
+                # the network: each unit's observation, its side's MLP, the best valid action
+                obs = observe(g, reaches, in_sight, in_reach, healable, frac, ready, d2, vis,
+                              own_tset, tdist, t)
+                logits = jnp.concatenate([net.forward(w[0], obs[:half], xp=jnp),
+                                          net.forward(w[1], obs[half:], xp=jnp)])
+                valid = table[:, head["col"]]  # (N, N_ACT): the battle's own validity
+                logits = jnp.where(valid & ~jnp.isnan(logits), logits, -jnp.inf)
+                pick = jnp.argmax(logits, axis=1).astype(jnp.int32)  # stand (0) if none
+            if not any_nn:
+                acting = alive & (chosen >= 0)
+                ci = jnp.maximum(chosen, 0)
 
-            def param(f):
-                return p_side[f][ar, ci]
+                def param(f):
+                    return p_side[f][ar, ci]
+            elif not any_bt:
+                chosen = pick
+                acting = alive
+
+                def param(f):
+                    return head[f][pick]
+            else:  # a tree against a network
+                chosen = jnp.where(tree_unit, chosen, pick)
+                acting = alive & (chosen >= 0)
+                ci = jnp.maximum(chosen, 0)
+
+                def param(f):
+                    return jnp.where(tree_unit, p_side[f][ar, ci], head[f][pick])
 
             kind = jnp.where(acting, param("kind"), STAND)
             # the reference's activation record: the atomic each unit executed (its tree's
@@ -551,10 +607,33 @@ def battle_function(n: int, steps: int, stop_after: str = "", geometry: str = "n
         carry, (ps, hs) = jax.lax.scan(step, carry0, jnp.arange(steps))
         return ps, hs, carry[5], carry[6]
 
+    def observe(g, reaches, in_sight, in_reach, healable, frac, ready, d2, vis, own_tset,
+                tdist, t):
+        """``(N, N_OBS)`` float32: every unit's observation (:mod:`.neural`)."""
+        f32 = jnp.float32
+        by_side = vis.reshape(N, 2, half)
+        closest = relative(jnp.where(by_side, d2.reshape(N, 2, half), jnp.inf).min(-1))
+        weakest = relative(jnp.where(by_side, jnp.broadcast_to(frac.reshape(1, 2, half),
+                                                               (N, 2, half)), jnp.inf).min(-1))
+        seen = relative(by_side.sum(-1, dtype=f32))
+        has = jnp.isfinite(closest)
+        dist = jnp.where(has, jnp.sqrt(jnp.where(has, closest, 0.0)) / sight[:, None], 1.0)
+        low = jnp.where(has, weakest, 1.0)
+        return jnp.concatenate([
+            type_onehot.astype(f32), frac[:, None], ready[:, None].astype(f32),
+            in_sight.reshape(N, 12).astype(f32), in_reach[:, 1].astype(f32),
+            healable[:, 0, 5:6].astype(f32), reaches[:, 1, 0, 0, 5:6].astype(f32),
+            dist, low, seen / half,
+            own_tset[:, slots].astype(f32),
+            jnp.where(own_tset[:, slots], tdist[:, slots] / MAP, 0.0),
+            jnp.full((N, 1), t / steps, f32)], axis=1)
+
     batched = jax.vmap(one)
 
-    def run(positions, seeds, programs):
+    def run(positions, seeds, programs, weights=None):
         TRACES["count"] += 1  # runs only while tracing: counts compilations
-        return batched(positions, seeds, programs)
+        if weights is None:
+            return batched(positions, seeds, programs)
+        return batched(positions, seeds, programs, weights)
 
     return jax.jit(run)

@@ -75,6 +75,7 @@ import numpy as np
 from game import Evaluator, Matchup, Outcome, frame_timesteps
 
 from . import atomics as A
+from . import neural as NN
 from . import trees as T
 from .battle import (
     ACTION_KINDS,
@@ -88,6 +89,15 @@ from .battle import (
     unit_table,
 )
 from .variation import ENCODING
+
+#: the phenotype of a neural Battle (``domain.controller = "neural"``): game.neural's
+NN_ENCODING = "neural-mlp"
+_STAND = ("A", ("stand",))
+
+
+def _kind(genome) -> str:
+    """``"neural"`` for a network's weights, ``"bt"`` for a tree."""
+    return "neural" if isinstance(genome, np.ndarray) else "bt"
 
 TRAJECTORY = "parabellum-units"
 PAD_SIZES = (1, 4, 16, 64, 256, 1024, 4096)
@@ -142,7 +152,16 @@ class Battle(Evaluator):
     trajectory = TRAJECTORY
 
     def __init__(self, steps: int = 100, units: int = 32, probes: int = 4, batch: int = 16,
-                 fitness: str = "reference", geometry: str = "reference"):
+                 fitness: str = "reference", geometry: str = "reference",
+                 controller: str = "bt", hidden: str = "32", activation: str = "tanh"):
+        NN.check_controller(controller)
+        self.controller = controller
+        if controller == "neural":
+            self.phenotype = NN_ENCODING
+        self.hidden, self.activation = hidden, activation
+        self._mlp = None
+        if controller == "neural":
+            self.mlp  # noqa: B018 - a bad hidden / activation is refused here, in one line
         if geometry not in GEOMETRIES:
             raise ValueError(f"domain.geometry must be one of {', '.join(GEOMETRIES)}, "
                              f"got {geometry!r}")
@@ -181,7 +200,29 @@ class Battle(Evaluator):
     def __getstate__(self):
         state = self.__dict__.copy()
         state["_programs"], state["_starts"] = {}, {}  # caches: workers build their own
+        state["_mlp"] = None
         return state
+
+    @property
+    def mlp(self):
+        """The network a neural side runs (:func:`game_parabellum.neural.mlp` of
+        ``domain.hidden`` and ``domain.activation``)."""
+        if self._mlp is None:
+            try:
+                self._mlp = NN.mlp(self.hidden, self.activation)
+            except ValueError as exc:
+                raise ValueError(f"domain.hidden / domain.activation: {exc}") from None
+        return self._mlp
+
+    def _check_weights(self, genome):
+        """(weights, None) or (None, reason) for a neural side's flat weights."""
+        w = np.asarray(genome)
+        n = self.mlp.n_params
+        if w.ndim != 1 or w.shape[0] != n:
+            return None, f"expected {n} weights for {self.mlp.describe()}, got shape {w.shape}"
+        if not np.issubdtype(w.dtype, np.number) or not np.isfinite(w).all():
+            return None, "weights must be finite numbers"
+        return w.astype(np.float32), None
 
     def _program(self, tree) -> dict:
         prog = self._programs.get(tree)
@@ -198,7 +239,10 @@ class Battle(Evaluator):
         return self._starts[seed]
 
     def _check(self, genome):
-        """(tree, None) or (None, reason) for a red or blue phenotype (a tree or its text)."""
+        """(tree, None) or (None, reason) for a red or blue phenotype (a tree or its text),
+        or (weights, None) for a neural side's flat weights (a numpy array or a list)."""
+        if isinstance(genome, (np.ndarray, list)):
+            return self._check_weights(genome)
         if isinstance(genome, str):
             try:
                 genome = T.parse(genome)
@@ -229,14 +273,22 @@ class Battle(Evaluator):
         for i, m in enumerate(matchups):
             (red, why_r), (blue, why_b) = self._check(m.red), self._check(m.blue)
             if why_r or why_b:
-                outcomes[i] = Outcome.invalid(f"bad {'red' if why_r else 'blue'} tree: "
+                bad = m.red if why_r else m.blue
+                what = "network" if isinstance(bad, (np.ndarray, list)) else "tree"
+                outcomes[i] = Outcome.invalid(f"bad {'red' if why_r else 'blue'} {what}: "
                                               f"{why_r or why_b}")
             else:
                 todo.append((i, red, blue, int(m.seed)))
-        for start in range(0, len(todo), self.batch):
-            chunk = todo[start:start + self.batch]
-            for (i, *_), outcome in zip(chunk, self._play(chunk), strict=True):
-                outcomes[i] = outcome
+        # duels of the same pair of controllers share a compiled battle (a study's joint
+        # round-robin pits trees against networks); a run of one controller has one group
+        groups: dict[tuple[str, str], list] = {}
+        for item in todo:
+            groups.setdefault((_kind(item[1]), _kind(item[2])), []).append(item)
+        for group in groups.values():
+            for start in range(0, len(group), self.batch):
+                chunk = group[start:start + self.batch]
+                for (i, *_), outcome in zip(chunk, self._play(chunk), strict=True):
+                    outcomes[i] = outcome
         return outcomes  # type: ignore[return-value]
 
     def play_raw(self, pairs, seeds, positions=None):
@@ -249,15 +301,35 @@ class Battle(Evaluator):
         """
         b = len(pairs)
         size = next(s for s in self.pad_sizes if s >= b)
-        progs = [(self._program(r), self._program(bl)) for r, bl in pairs]
+        kinds = {(_kind(r), _kind(bl)) for r, bl in pairs}
+        if len(kinds) != 1:
+            raise ValueError("play_raw plays one pair of controllers at a time, got "
+                             f"{sorted(kinds)}")
+        controllers = kinds.pop()
         start = (np.stack([self._start(s) for s in seeds]) if positions is None
                  else np.asarray(positions, np.float32))
         pad = size - b
-        progs += [progs[0]] * pad
         start_p = np.concatenate([start, np.repeat(start[:1], pad, axis=0)])
         seeds_p = np.array([*seeds, *[seeds[0]] * pad], dtype=np.uint32)
-        fn = battle_function(self.units, self.n_steps, "", self.geometry)
-        ps, hs, acts, atoms = fn(start_p, seeds_p, stack_programs(progs))
+        if controllers == ("bt", "bt"):
+            progs = [(self._program(r), self._program(bl)) for r, bl in pairs]
+            progs += [progs[0]] * pad
+            fn = battle_function(self.units, self.n_steps, "", self.geometry)
+            ps, hs, acts, atoms = fn(start_p, seeds_p, stack_programs(progs))
+        else:
+            stand = self._program(_STAND)
+            n = self.mlp.n_params
+            progs = [tuple(self._program(g) if k == "bt" else stand
+                           for g, k in zip(pair, controllers, strict=True)) for pair in pairs]
+            weights = np.stack([np.stack([np.asarray(g, np.float32) if k == "neural"
+                                          else np.zeros(n, np.float32)
+                                          for g, k in zip(pair, controllers, strict=True)])
+                                for pair in pairs])
+            progs += [progs[0]] * pad
+            weights = np.concatenate([weights, np.repeat(weights[:1], pad, axis=0)])
+            fn = battle_function(self.units, self.n_steps, "", self.geometry, controllers,
+                                 self.mlp.hidden, self.mlp.activation)
+            ps, hs, acts, atoms = fn(start_p, seeds_p, stack_programs(progs), weights)
         return (np.asarray(ps)[:b], np.asarray(hs)[:b], np.asarray(acts)[:b], start,
                 np.asarray(atoms)[:b])
 
