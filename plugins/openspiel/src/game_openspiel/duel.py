@@ -32,6 +32,8 @@ from . import games
 TRAJECTORY = "openspiel-history"
 #: the action histogram has at most this many bins per side (actions are binned evenly)
 MAX_BINS = 32
+#: the fewest timesteps a duel declares (see ``Duel.n_steps``)
+MIN_FRAMES = 5
 
 
 def n_bins(game: Any) -> int:
@@ -73,7 +75,11 @@ class Duel(Evaluator):
         self.scale = games.utility_scale(self.game)
         self.bins = n_bins(self.game)
         self._bin_of = (np.arange(self.n_actions) * self.bins) // self.n_actions
-        self.n_steps = int(self.game.max_game_length())
+        self.max_length = int(self.game.max_game_length())
+        # frames are taken at steps 1..n_steps; at least MIN_FRAMES so that the pixels
+        # descriptor's and a VEM's 5 frames fit short games (Kuhn poker: 3 moves at most);
+        # a step past the game's end shows its final position
+        self.n_steps = max(self.max_length, MIN_FRAMES)
         self.features = {"length": 1, "actions": 2 * self.bins}
         self.outcome_bytes = 4 * (self.n_steps + 8)
         self.pair_measures: tuple[str, ...] = (
@@ -155,7 +161,7 @@ class Duel(Evaluator):
         shares = counts / np.maximum(moves, 1)
         return Outcome(
             float(returns[0]) / self.scale, float(returns[1]) / self.scale,
-            features={"length": np.array([moves.sum() / max(self.n_steps, 1)], np.float32),
+            features={"length": np.array([moves.sum() / max(self.max_length, 1)], np.float32),
                       "actions": shares.astype(np.float32).ravel()},
             trajectory=np.asarray(state.history(), dtype=np.int32),
         )

@@ -11,6 +11,7 @@ tensor the policies read) is refused with one line (ValueError, which the core t
 from __future__ import annotations
 
 import contextlib
+import difflib
 import functools
 import os
 import sys
@@ -60,7 +61,7 @@ def load(text: str) -> Any:
     name = short_name(text)
     known = pyspiel.registered_names()
     if name not in known:
-        close = [n for n in known if name and (name in n or n in name)][:5]
+        close = difflib.get_close_matches(name, known, n=3)
         hint = f" (did you mean {', '.join(close)}?)" if close else ""
         raise ValueError(f"domain.game: unknown OpenSpiel game {name!r}{hint}; "
                          "e.g. connect_four, tic_tac_toe, kuhn_poker, leduc_poker")

@@ -101,8 +101,9 @@ class Board(Renderer):
         cell, top, left = self._cells(3, 3)
         line = max(1, cell // 24)
         for k in range(4):
-            img[top + k * cell - line:top + k * cell + line, left:left + 3 * cell] = GRID
-            img[top:top + 3 * cell, left + k * cell - line:left + k * cell + line] = GRID
+            y, x = max(0, top + k * cell - line), max(0, left + k * cell - line)
+            img[y:top + k * cell + line, left:left + 3 * cell] = GRID
+            img[top:top + 3 * cell, x:left + k * cell + line] = GRID
         yy, xx = np.mgrid[0:cell, 0:cell] - (cell - 1) / 2
         width = max(1.0, cell / 14)
         cross = ((np.abs(yy - xx) <= width) | (np.abs(yy + xx) <= width)) & (
