@@ -49,7 +49,7 @@ def test_an_analysis_survives_its_json_and_the_json_is_what_the_store_caches(run
     assert list(cached) == ["generations", "elo", "coverage", "qd_score", "coverage_cumulative",
                             "qd_score_cumulative", "novelty", "size", "complexity", "ratings",
                             "pca", "per_side", "grid", "duels", "invalid_duels",
-                            "seed_robustness", "timings"]
+                            "seed_robustness", "pair_measures", "timings"]
     # attributes and JSON say the same: generations as keys, solution ids as keys
     assert a.generations == Sides((1, 3), (2,))
     assert cached["elo"]["red"]["3"] == a.elo.red[3]

@@ -436,3 +436,55 @@ def _analysed_with_evaluator(tmp_path, evaluator):
         return analyze(store)
     finally:
         plugins.unregister_plugin("acting-plugin")
+
+
+def test_a_domain_measures_the_best_pair_of_each_generation(tmp_path):
+    """An evaluator's ``pair_measures`` (OpenSpiel's exploitability, say) are taken at each
+    generation on the highest-rated Red and Blue tasks of each side's latest generation."""
+    import game_blotto
+
+    class Measuring(game_blotto.Duel):
+        pair_measures = ("red_first_field", "blue_first_field")
+
+        def measure_pair(self, red, blue):
+            return {"red_first_field": float(red[0]), "blue_first_field": float(blue[0])}
+
+    class P:
+        @hookimpl
+        def register_evaluators(register):
+            register("measuring", Measuring,
+                     options={"fields": 5, "steps": 10, "noise": 0.2, "work_ms": 0.0})
+
+    plugins.register_plugin(P, "measuring-plugin")
+    try:
+        store = make_run(tmp_path, n_gen=3)
+        config = store.meta("config")
+        store.conn.execute("UPDATE meta SET value = ? WHERE key = 'config'", (json.dumps({
+            **config, "components": {**config["components"], "evaluator": "measuring"}}),))
+        store.conn.commit()
+        result = analyze(store)
+        red_gens, blue_gens = result.generations.red, result.generations.blue
+        assert red_gens and blue_gens
+        expected = {"red_first_field": {}, "blue_first_field": {}}
+        for g in sorted({*red_gens, *blue_gens}):
+            latest = {side: max((x for x in gens if x <= g), default=None)
+                      for side, gens in (("red", red_gens), ("blue", blue_gens))}
+            if None in latest.values():
+                continue
+            for side, gen in latest.items():
+                ids = [i for i in store.tasks(gen) if i in result.ratings
+                       and store.solution(i).side == side]
+                best = max(ids, key=lambda i: result.ratings[i])  # first of equals, in order
+                expected[f"{side}_first_field"][g] = store.solution(best).genome[0]
+        assert result.pair_measures == expected
+        assert len(expected["red_first_field"]) >= 2  # the pair changes with the generations
+        text = CliRunner().invoke(cli, ["analyze", str(tmp_path / "run")]).output
+        assert "red_first_field of each generation's best pair:" in text
+        from game.analysis.report import build_report
+
+        page = build_report(store, tmp_path / "report", videos=0)
+        assert "Domain measures" in page.read_text()
+        assert (tmp_path / "report" / "pair-measures.csv").read_text().count("\n") == 1 + 2 * len(
+            expected["red_first_field"])
+    finally:
+        plugins.unregister_plugin("measuring-plugin")

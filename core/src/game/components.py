@@ -108,6 +108,11 @@ class Evaluator:
             duel that raises becomes ``Outcome.invalid("evaluator raised Type: message")``
             (counted and reported like any invalid outcome). Results do not change: duels are
             deterministic, alone or in a batch.
+        pair_measures: names of the domain's own measures of a (Red, Blue) pair of
+            phenotypes, e.g. ``("exploitability",)`` for a small poker game; empty (default)
+            for none. ``game analyze`` then calls :meth:`measure_pair` on the best pair of
+            each generation (:func:`game.analysis.measures.pair_measures`), stores the values
+            in the analysis and the report plots them (section "Domain measures").
 
     The contract, checked where the duels are played (``game.executors.EvaluationJob``, on
     the workers): one :class:`~game.model.Outcome` per matchup, in order; a valid outcome has
@@ -122,9 +127,16 @@ class Evaluator:
     n_steps: int = 1
     outcome_bytes: int = 0
     raises_invalid: ClassVar[bool] = False
+    pair_measures: tuple[str, ...] = ()
 
     def evaluate(self, matchups: Sequence[Matchup]) -> list[Outcome]:
         """One outcome per matchup, in order; never raises for a bad duel (invalid outcome)."""
+        raise NotImplementedError
+
+    def measure_pair(self, red: Any, blue: Any) -> Mapping[str, float]:
+        """One value per name of :attr:`pair_measures` for Red's and Blue's phenotypes
+        (called in the main process by ``game analyze``); only for evaluators declaring
+        some."""
         raise NotImplementedError
 
 

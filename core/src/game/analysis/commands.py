@@ -141,6 +141,9 @@ def _print(result: Analysis) -> None:
                           *((f"{complexity.of(side).get(g, nan):.2f}",) if complexity else ()))
     console = Console()
     console.print(table)
+    for measure, series in result.pair_measures.items():
+        values = ", ".join(f"{g}: {v:.4f}" for g, v in sorted(series.items()))
+        console.print(f"{measure} of each generation's best pair: {values}")
     if result.seed_robustness is not None:
         console.print(f"seed robustness: {result.seed_robustness.to_json()}")
 

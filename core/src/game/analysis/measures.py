@@ -30,6 +30,7 @@ entropy over atomics; read first when present) or ``actions_red`` and ``actions_
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import Any
 
 import attrs
 import numpy as np
@@ -243,6 +244,45 @@ def sizes(store: RunStore, t: Tournament) -> Sides[Series]:
                              "solutions table")
     return Sides(t.per_generation("red", np.array([size[int(i)] for i in t.red_ids])),
                  t.per_generation("blue", np.array([size[int(i)] for i in t.blue_ids])))
+
+
+def pair_measures(store: RunStore, t: Tournament, red_elo: np.ndarray, blue_elo: np.ndarray,
+                  space: Any, evaluator: Any) -> dict[str, Series]:
+    """The domain's own measures of the best pair at each generation, by name and generation.
+
+    For an evaluator that declares ``pair_measures`` (names, e.g. ``("exploitability",)``):
+    at each generation ``g`` of the tournament from the first at which both sides have
+    tasks, the pair is the Red task with the highest Elo among Red's latest tasks (of its
+    last generation up to ``g``) and the same for Blue (ties to the first); both are decoded
+    and expressed, and ``evaluator.measure_pair(red, blue)`` gives one value per name (e.g.
+    OpenSpiel's exploitability of their joint policy). Sides evolve in turns, so a pair
+    changes one side at a time, as the arms race does. ``{}`` for an evaluator without any.
+    """
+    names = tuple(getattr(evaluator, "pair_measures", ()) or ())
+    if not names:
+        return {}
+    out: dict[str, Series] = {name: {} for name in names}
+    red_gens = sorted(g for g, idx in t.red_gens.items() if len(idx))
+    blue_gens = sorted(g for g, idx in t.blue_gens.items() if len(idx))
+    for g in sorted({*red_gens, *blue_gens}):
+        last_red = [x for x in red_gens if x <= g]
+        last_blue = [x for x in blue_gens if x <= g]
+        if not last_red or not last_blue:
+            continue
+        rows, cols = t.red_gens[last_red[-1]], t.blue_gens[last_blue[-1]]
+        r = int(t.red_ids[rows[int(np.argmax(red_elo[rows]))]])
+        b = int(t.blue_ids[cols[int(np.argmax(blue_elo[cols]))]])
+        genomes = store.decode_genomes(space, [r, b], what="a generation's best task")
+        values = evaluator.measure_pair(space.express(genomes[r], "red"),
+                                        space.express(genomes[b], "blue"))
+        for name in names:
+            try:
+                out[name][g] = float(values[name])
+            except (KeyError, TypeError, ValueError):
+                raise AnalysisError(
+                    f"the evaluator's measure_pair gave no number for {name!r}, one of the "
+                    f"pair_measures it declares") from None
+    return out
 
 
 def complexity(t: Tournament) -> Sides[Series] | None:

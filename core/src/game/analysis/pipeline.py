@@ -6,7 +6,8 @@
 3. the duels as 2-D points: a PCA of their behaviours, or a 2-D descriptor's plane
    (:mod:`.points`);
 4. coverage and QD-score per generation and cumulative, novelty, size and behavioural
-   complexity (:mod:`.measures`);
+   complexity, and the domain's own measures of each generation's best pair (e.g.
+   exploitability, for an evaluator that declares ``pair_measures``) (:mod:`.measures`);
 5. optionally seed robustness (:mod:`.robustness`);
 
 and the result, an :class:`~.results.Analysis`, cached in the run store as JSON (meta key
@@ -24,7 +25,7 @@ from ..evaluation import Reporter
 from ..plugins import registry
 from ..store import RunStore
 from .elo import rate
-from .measures import check_grid, complexity, side_measures, sizes
+from .measures import check_grid, complexity, pair_measures, side_measures, sizes
 from .points import duel_points, raw_limits, store_points
 from .results import Analysis, Grid, PcaVariance, Sides
 from .robustness import check_robustness_seed, seed_robustness
@@ -64,7 +65,8 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     if robustness_seed is not None:
         check_robustness_seed(robustness_seed, config.duel_seed)
     domain = registry().get("domains", config.plugin)
-    descriptor = build(config).descriptor
+    built = build(config)
+    descriptor = built.descriptor
     raw_limits(descriptor, raw_units)  # a --raw-units it cannot honour is refused first
     timings: dict[str, float] = {}
 
@@ -86,6 +88,12 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
     t0 = time.perf_counter()
     measured = side_measures(t, s, plane.sides(0), grid)
     timings["coverage_novelty"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    domain_measures = pair_measures(store, t, ratings.red, ratings.blue, built.search_space,
+                                    built.evaluator)
+    if domain_measures:
+        timings["pair_measures"] = time.perf_counter() - t0
 
     robust = None
     if robustness_seed is not None:
@@ -111,6 +119,7 @@ def analyze(store: RunStore, generations: list[int] | None = None, *, executor: 
         duels=int(t.valid.size),
         invalid_duels=int((~t.valid).sum()),
         seed_robustness=robust,
+        pair_measures=domain_measures,
         timings={k: round(v, 4) for k, v in timings.items()},
     )
     store_points(store, t, plane.points[0])

@@ -319,6 +319,8 @@ class Analysis:
         duels: duels in the tournament.
         invalid_duels: those of them that are invalid.
         seed_robustness: the replay with another duel seed, when asked for; else None.
+        pair_measures: the domain's own measures of each generation's best Red and Blue task
+            (``Evaluator.pair_measures``), by name then generation; ``{}`` for most domains.
         timings: seconds each step took (``tournament``, ``elo``, ``projection``,
             ``coverage_novelty``); not part of equality.
     """
@@ -339,6 +341,7 @@ class Analysis:
     duels: int
     invalid_duels: int
     seed_robustness: SeedRobustness | None = None
+    pair_measures: dict[str, Series] = attrs.field(factory=dict)
     timings: dict[str, float] = attrs.field(factory=dict, eq=False)
 
     def to_json(self) -> dict[str, Any]:
@@ -362,6 +365,7 @@ class Analysis:
             "invalid_duels": self.invalid_duels,
             "seed_robustness": (None if self.seed_robustness is None
                                 else self.seed_robustness.to_json()),
+            "pair_measures": {k: series_json(v) for k, v in self.pair_measures.items()},
             "timings": dict(self.timings),
         }
 
@@ -387,6 +391,7 @@ class Analysis:
         if not isinstance(per_side, bool):
             raise _bad("per_side", "is not true or false")
         timings = _object(data.get("timings", {}), "timings")
+        pairs = _object(data.get("pair_measures", {}), "pair_measures")
         return Analysis(
             generations=Sides.from_json(_key(data, "generations", "analysis"), _ints,
                                         "generations"),
@@ -406,6 +411,8 @@ class Analysis:
             duels=_int(_key(data, "duels", "analysis"), "duels"),
             invalid_duels=_int(_key(data, "invalid_duels", "analysis"), "invalid_duels"),
             seed_robustness=None if robust is None else SeedRobustness.from_json(robust),
+            pair_measures={_str(k, "pair_measures"): _series(v, f"pair_measures.{k}")
+                           for k, v in pairs.items()},
             timings={_str(k, "timings"): _float(v, f"timings.{k}") for k, v in timings.items()},
         )
 

@@ -64,6 +64,7 @@ from .page import (
     write_manifest,
     write_text,
 )
+from .pairs import pairs_section
 from .pca import pca_section
 from .run import run_section
 
@@ -77,6 +78,7 @@ SECTIONS: list[Callable[[ReportContext], Section | None]] = [
     generations_section,
     coverage_section,
     novelty_section,
+    pairs_section,
     pca_section,
     archive_section,
     lineage_section,
