@@ -140,6 +140,17 @@ def test_kuhn_exploitability_on_known_joint_policies():
     # and the other folds: +1 each where the joint policy's pass-pass showdown nets 0
     assert kuhn().measure_pair(zero, zero) == pytest.approx(
         {"nash_conv": 2.0, "exploitability": 1.0})
+    # Red (player 0) always bets, Blue always passes (folds): Red wins 1 every hand and
+    # cannot do better; Blue's best response calls with K (+2), with Q (J or K opposite: 0
+    # on average, better than folding's -1) and folds J (-1): 1/3 on average instead of -1
+    assert kuhn().measure_pair(kuhn_policy(1), kuhn_policy(0))["nash_conv"] == pytest.approx(
+        4 / 3)
+    from game_openspiel.exploit import tabular_policy
+
+    table = tabular_policy(kuhn(), kuhn_policy(1), kuhn_policy(0))  # Red plays player 0
+    probs = table.action_probability_array  # rows by information state, (pass, bet)
+    assert [probs[table.state_lookup[s]].tolist() for s in ("0", "2pb", "1p", "0b")] == [
+        [0, 1], [0, 1], [1, 0], [1, 0]]
     nash = kuhn_nash()
     m = Duel("kuhn_poker", sampling="sample", hidden="12", activation="relu").measure_pair(
         nash, nash)
