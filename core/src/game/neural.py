@@ -88,6 +88,9 @@ class MLP:
     hidden: tuple[int, ...] = attrs.field(default=(32,), converter=parse_hidden)
     activation: str = "tanh"
 
+    _layers: tuple[tuple[int, int], ...] = attrs.field(init=False, eq=False, repr=False)
+    _n_params: int = attrs.field(init=False, eq=False, repr=False)
+
     def __attrs_post_init__(self) -> None:
         if self.n_in < 1 or self.n_out < 1:
             raise ValueError(f"an MLP needs at least one input and one output, got "
@@ -95,47 +98,53 @@ class MLP:
         if self.activation not in ACTIVATIONS:
             raise ValueError(f"unknown activation {self.activation!r}; choose from: "
                              f"{', '.join(ACTIVATIONS)}")
+        widths = (self.n_in, *self.hidden, self.n_out)
+        layers = tuple(zip(widths[:-1], widths[1:], strict=True))
+        object.__setattr__(self, "_layers", layers)
+        object.__setattr__(self, "_n_params", sum(i * o + o for i, o in layers))
 
     @property
     def layers(self) -> tuple[tuple[int, int], ...]:
         """``(fan_in, fan_out)`` of each layer."""
-        widths = (self.n_in, *self.hidden, self.n_out)
-        return tuple(zip(widths[:-1], widths[1:], strict=True))
+        return self._layers
 
     @property
     def n_params(self) -> int:
         """The genome's length: every weight and bias."""
-        return sum(i * o + o for i, o in self.layers)
+        return self._n_params
 
     @property
     def weight_mask(self) -> np.ndarray:
         """``(n_params,)`` bool: True for connection weights, False for biases."""
         mask = []
-        for i, o in self.layers:
+        for i, o in self._layers:
             mask += [np.ones(i * o, dtype=bool), np.zeros(o, dtype=bool)]
         return np.concatenate(mask)
 
     def init(self, rng: np.random.Generator) -> np.ndarray:
         """Random weights: ``W ~ N(0, 1 / fan_in)`` (variance-preserving), biases 0."""
         parts = []
-        for i, o in self.layers:
+        for i, o in self._layers:
             parts += [rng.normal(0.0, 1.0 / np.sqrt(i), i * o), np.zeros(o)]
         return np.concatenate(parts).astype(np.float32)
 
     def unflatten(self, flat: Any, xp: Any = np) -> list[tuple[Any, Any]]:
         """``[(W, b), ...]`` per layer; ``flat (P,)`` gives ``W (i, o)``, ``flat (B, P)``
-        gives ``W (B, i, o)`` and ``b (B, o)``."""
+        gives ``W (B, i, o)`` and ``b (B, o)``. Evaluate these again and again with
+        :meth:`forward` (a duel's policies do not change between its steps)."""
         lead = flat.shape[:-1]
-        if flat.shape[-1] != self.n_params:
-            raise ValueError(f"expected {self.n_params} weights for {self.describe()}, got "
+        if flat.shape[-1] != self._n_params:
+            raise ValueError(f"expected {self._n_params} weights for {self.describe()}, got "
                              f"{flat.shape[-1]}")
         out, start = [], 0
-        for i, o in self.layers:
+        for i, o in self._layers:
             w = xp.reshape(flat[..., start:start + i * o], (*lead, i, o))
+            if xp is np:  # one copy per batch: a contiguous stack multiplies faster
+                w = np.ascontiguousarray(w)
             start += i * o
             b = flat[..., start:start + o]
             start += o
-            out.append((w, b))
+            out.append((w, b if len(lead) == 0 else b[..., None, :]))
         return out
 
     def forward(self, flat: Any, obs: Any, xp: Any = np) -> Any:
@@ -146,18 +155,20 @@ class MLP:
         - ``flat (B, P)`` and ``obs (B, n_in)`` or ``(B, k, n_in)``: policy ``b`` on row
           ``b``'s observation(s), ``(B, n_out)`` or ``(B, k, n_out)``: a batch of duels,
           each with its own weights, in one call.
+
+        ``flat`` may also be :meth:`unflatten`'s layers, made once per batch of duels.
         """
-        batched = flat.ndim == 2
+        layers = flat if isinstance(flat, list) else self.unflatten(flat, xp)
+        batched = layers[0][0].ndim == 3
         x = obs
         single = batched and obs.ndim == 2
         if single:
             x = x[:, None, :]
-        layers = self.unflatten(flat, xp)
-        act = xp.tanh if self.activation == "tanh" else (lambda v: xp.maximum(v, 0))
+        last = len(layers) - 1
         for k, (w, b) in enumerate(layers):
-            x = xp.matmul(x, w) + (b[:, None, :] if batched else b)
-            if k < len(layers) - 1:
-                x = act(x)
+            x = xp.matmul(x, w) + b
+            if k < last:
+                x = xp.tanh(x) if self.activation == "tanh" else xp.maximum(x, 0)
         return x[:, 0, :] if single else x
 
     def describe(self) -> str:
