@@ -14,5 +14,5 @@ class TestConnectFour(DomainConformance):
 class TestKuhnPokerSampled(DomainConformance):
     domain = "openspiel"
     plugins = "game-openspiel"
-    options = {"game": "kuhn_poker", "sampling": "sample"}
+    options = {"game": "kuhn_poker", "sampling": "sample", "rounds": 4}
     n_determinism = 16

@@ -65,7 +65,9 @@ def register_evaluators(register):
     shared = policy_options()
     register("openspiel", Duel, options={
         "game": GAME_OPTION, "input": INPUT_OPTION, "sampling": SAMPLING_OPTION,
-        "hidden": shared["hidden"], "activation": shared["activation"]},
+        "hidden": shared["hidden"], "activation": shared["activation"],
+        "rounds": Option(1, min=1, max=100_000,
+                         help="games per duel, fitness their mean (poker: many hands)")},
         help="two MLP policies play an OpenSpiel game (Red player 0, Blue player 1)")
 
 
@@ -78,7 +80,7 @@ def register_renderers(register):
 
 
 #: about a minute on 2 cores for connect four; also the domain's default config
-QUICK = {"n_gen": 6, "n_task": 8, "n_cell": 5, "budget": 600, "n_init": 40}
+QUICK = {"n_gen": 8, "n_task": 8, "n_cell": 5, "budget": 2000, "n_init": 40}
 
 
 @hookimpl

@@ -14,7 +14,12 @@ draws from the softmax over the legal ones (``sampling=sample``, a uniform from 
 generator per move). A duel's outcome thus depends on its two genomes and its seed only,
 never on its batch-mates.
 
-Fitness: each seat's return divided by the game's largest absolute utility, so fitness lies
+``domain.rounds`` games per duel (default 1; poker needs many hands for a duel to say
+which policy is better): a duel's games are played in lockstep with the others and share
+the duel's generator; fitness is the mean over them, the features pool their moves, the
+trajectory is the first game's history.
+
+Fitness: each seat's (mean) return divided by the game's largest absolute utility, so fitness lies
 in ``[-1, 1]`` (connect four, tic-tac-toe: win 1, draw 0, loss -1; Kuhn poker: chips won / 2;
 Leduc poker: chips won / 13); zero-sum games give ``fitness_blue = -fitness_red``.
 """
@@ -57,11 +62,14 @@ class Duel(Evaluator):
     raises_invalid: ClassVar[bool] = True
 
     def __init__(self, game: str = "connect_four", input: str = "auto",
-                 sampling: str = "greedy", hidden: str = "32", activation: str = "tanh"):
+                 sampling: str = "greedy", hidden: str = "32", activation: str = "tanh",
+                 rounds: int = 1):
         if sampling not in ("greedy", "sample"):
             raise ValueError(f"domain.sampling must be greedy or sample, got {sampling!r}")
+        if int(rounds) < 1:
+            raise ValueError(f"domain.rounds must be at least 1, got {rounds}")
         self.options = {"game": game, "input": input, "sampling": sampling, "hidden": hidden,
-                        "activation": activation}
+                        "activation": activation, "rounds": int(rounds)}
         self._setup()
 
     def _setup(self) -> None:
@@ -69,6 +77,7 @@ class Duel(Evaluator):
         self.game = games.load(o["game"])
         self.input = games.input_kind(self.game, o["input"])
         self.sampling = o["sampling"]
+        self.rounds = int(o.get("rounds", 1))
         self.n_actions = int(self.game.num_distinct_actions())
         self.mlp = MLP(games.input_size(self.game, self.input), self.n_actions, o["hidden"],
                        o["activation"])
@@ -122,10 +131,13 @@ class Duel(Evaluator):
         return outcomes
 
     def _play(self, matchups: list[Any]) -> list[Outcome]:
-        n = len(matchups)
-        genomes = (np.stack([np.asarray(m.red, dtype=np.float32) for m in matchups]),
-                   np.stack([np.asarray(m.blue, dtype=np.float32) for m in matchups]))
-        rngs = [np.random.default_rng(m.seed) for m in matchups]
+        # one game per (matchup, round), all in lockstep; game g belongs to matchup owner[g]
+        owner = np.repeat(np.arange(len(matchups)), self.rounds)
+        n = owner.size
+        genomes = (np.stack([np.asarray(m.red, dtype=np.float32) for m in matchups])[owner],
+                   np.stack([np.asarray(m.blue, dtype=np.float32) for m in matchups])[owner])
+        duel_rngs = [np.random.default_rng(m.seed) for m in matchups]
+        rngs = [duel_rngs[k] for k in owner]  # a matchup's rounds share its generator
         states = [self.game.new_initial_state() for _ in range(n)]
         counts = np.zeros((n, 2, self.bins), dtype=np.int64)
         sample = self.sampling == "sample"
@@ -153,17 +165,23 @@ class Duel(Evaluator):
                 for i, action in zip(rows, actions.tolist(), strict=True):
                     states[i].apply_action(action)
                     counts[i, player, self._bin_of[action]] += 1
-        return [self._outcome(state, c) for state, c in zip(states, counts, strict=True)]
+        r = self.rounds
+        return [self._outcome(states[k * r:(k + 1) * r], counts[k * r:(k + 1) * r])
+                for k in range(len(matchups))]
 
-    def _outcome(self, state: Any, counts: np.ndarray) -> Outcome:
-        returns = state.returns()
+    def _outcome(self, states: list[Any], counts: np.ndarray) -> Outcome:
+        """One matchup's outcome from its rounds: mean returns, moves pooled, the first
+        round's history as the trajectory."""
+        returns = np.mean([s.returns() for s in states], axis=0)
+        counts = counts.sum(axis=0)  # (2, bins)
         moves = counts.sum(axis=1, keepdims=True)
         shares = counts / np.maximum(moves, 1)
+        length = moves.sum() / len(states) / max(self.max_length, 1)
         return Outcome(
             float(returns[0]) / self.scale, float(returns[1]) / self.scale,
-            features={"length": np.array([moves.sum() / max(self.max_length, 1)], np.float32),
+            features={"length": np.array([length], np.float32),
                       "actions": shares.astype(np.float32).ravel()},
-            trajectory=np.asarray(state.history(), dtype=np.int32),
+            trajectory=np.asarray(states[0].history(), dtype=np.int32),
         )
 
     # -- OpenSpiel's own evaluation (``game analyze``) ------------------------------------
