@@ -172,11 +172,14 @@ class Duel(Evaluator):
     def _outcome(self, states: list[Any], counts: np.ndarray) -> Outcome:
         """One matchup's outcome from its rounds: mean returns, moves pooled, the first
         round's history as the trajectory."""
-        returns = np.mean([s.returns() for s in states], axis=0)
+        if len(states) == 1:
+            returns = states[0].returns()
+        else:
+            returns = np.mean([s.returns() for s in states], axis=0)
         counts = counts.sum(axis=0)  # (2, bins)
         moves = counts.sum(axis=1, keepdims=True)
         shares = counts / np.maximum(moves, 1)
-        length = moves.sum() / len(states) / max(self.max_length, 1)
+        length = float(moves.sum()) / len(states) / max(self.max_length, 1)
         return Outcome(
             float(returns[0]) / self.scale, float(returns[1]) / self.scale,
             features={"length": np.array([length], np.float32),
