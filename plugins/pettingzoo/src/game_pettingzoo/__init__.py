@@ -50,7 +50,8 @@ DESCRIPTORS = ("features", "pixels")
 def red_score(fitness_red: float, fitness_blue: float) -> float:
     """Red's score in [0, 1]: ``0.5 + (fitness_red - fitness_blue) / 4``, clipped.
 
-    Win / draw / loss (+1 / 0 / -1, zero-sum) scores 1 / 0.5 / 0; simple-tag's fitness
+    Win / draw / loss (+1 / 0 / -1, zero-sum) scores 1 / 0.5 / 0 (connect-four's,
+    discounted by the length: a win 0.75 to 1, a loss 0 to 0.25); simple-tag's fitness
     (``+-(2 * share - 1)``) scores Red's share of the steps in contact.
     """
     return min(1.0, max(0.0, 0.5 + (fitness_red - fitness_blue) / 4.0))

@@ -29,13 +29,16 @@ SIDES = ("red", "blue")
 
 def fitness_of(game: Game, returns: np.ndarray, steps: int) -> tuple[float, float]:
     """Red's and Blue's fitness from the agents' summed rewards ``(n_agents,)`` (in
-    ``game.agents`` order): each team's mean, over the steps played when ``per_step``, then
-    ``offset + scale * R`` (:class:`~game_pettingzoo.environments.Environment`)."""
+    ``game.agents`` order): each team's mean, discounted by the length, over the steps played
+    when ``per_step``, then ``offset + scale * R`` (see
+    :class:`~game_pettingzoo.environments.Environment`)."""
     env = game.environment
     out = []
     for k, side in enumerate(SIDES):
         idx = [game.agents.index(a) for a in game.team[side]]
         r = float(np.mean(returns[idx]))
+        if env.discount:
+            r *= 1.0 - env.discount * steps / game.max_steps
         if env.per_step:
             r /= max(1, steps)
         out.append(float(env.reward_offset[k] + env.reward_scale[k] * r))

@@ -16,6 +16,7 @@ import functools
 import importlib
 import json
 import re
+import warnings
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -26,6 +27,15 @@ import numpy as np
 NAMESPACES = ("pettingzoo.", "mpe2.")
 APIS = ("aec", "parallel")
 _MODULE_PATH = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)+")
+
+
+def import_module(name: str) -> Any:
+    """``importlib.import_module``, without PettingZoo 1.27's notice that importing an
+    environment's module is the "old environment creation API" (it is the documented one)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="The old environment creation API",
+                                category=DeprecationWarning)
+        return importlib.import_module(name)
 
 
 def _frozen_kwargs(value: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -50,6 +60,9 @@ class Environment:
             is its team's summed episode reward averaged over its agents (divided by the
             steps played first when ``per_step``); Red's then Blue's.
         per_step: divide the summed reward by the number of steps played.
+        discount: ``R`` is first multiplied by ``1 - discount * steps / max_steps``: a quick
+            win is worth more than a slow one, a slow loss costs less than a quick one
+            (0: the rewards as they are).
         help: one line for ``game plugins`` and the docs.
         make: a module-level callable that makes the environment instead of ``module``
             (for a plugin's own environment class); it receives ``kwargs`` and
@@ -66,6 +79,7 @@ class Environment:
     reward_scale: tuple[float, float] = (1.0, 1.0)
     reward_offset: tuple[float, float] = (0.0, 0.0)
     per_step: bool = False
+    discount: float = 0.0
     help: str = ""
     make: Callable[..., Any] | None = attrs.field(default=None, eq=False)
 
@@ -80,7 +94,7 @@ class Environment:
         extra = {"render_mode": render_mode} if render_mode else {}
         if self.make is not None:
             return self.make(**kwargs, **extra)
-        module = importlib.import_module(self.module)
+        module = import_module(self.module)
         name = "parallel_env" if self.api == "parallel" else "env"
         return getattr(module, name)(**kwargs, **extra)
 
@@ -89,9 +103,9 @@ class Environment:
 SHIPPED: dict[str, Environment] = {
     "connect-four": Environment(
         module="pettingzoo.classic.connect_four_v3", api="aec", red="player_0",
-        blue="player_1", max_steps=42,
-        help="Connect Four (pettingzoo.classic): Red moves first; fitness = +1 win, 0 draw, "
-             "-1 loss (zero-sum)"),
+        blue="player_1", max_steps=42, discount=0.5,
+        help="Connect Four (pettingzoo.classic): Red moves first; fitness = the reward (+1 "
+             "win, 0 draw, -1 loss) times 1 - moves / 84 (zero-sum)"),
     "simple-tag": Environment(
         module="mpe2.simple_tag_v3", api="parallel", red="adversary_", blue="agent_",
         kwargs={"num_good": 1, "num_adversaries": 1, "num_obstacles": 2,
@@ -127,7 +141,7 @@ def environment_for(name: str) -> Environment:
             f"domain.env {name!r} is neither a configuration ({_names()}) nor a module path "
             f"under {' or '.join(NAMESPACES)} (e.g. pettingzoo.classic.tictactoe_v3)")
     try:
-        module = importlib.import_module(name)
+        module = import_module(name)
     except ImportError as exc:
         raise ValueError(f"domain.env {name!r} cannot be imported ({exc}); configurations: "
                          f"{_names()}") from None
