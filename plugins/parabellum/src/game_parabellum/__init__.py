@@ -23,7 +23,15 @@ from game import Option, hookimpl
 from .battle import ACTION_KINDS, GEOMETRIES, MAX_UNITS_PER_TYPE, UNITS
 from .descriptors import VARIANTS, Handcrafted, Positions
 from .evaluator import FITNESS, Battle, BattleRecord
-from .neural import ACTIONS, CONTROLLERS, N_ACT, N_OBS, OBSERVATION, check_controller
+from .neural import (
+    ACTIONS,
+    CONTROLLERS,
+    N_ACT,
+    N_OBS,
+    OBSERVATION,
+    Networks,
+    check_controller,
+)
 from .render import MapRenderer
 from .trees import TreeError, parse, unparse
 from .variation import Mutation, Trees
@@ -70,10 +78,8 @@ def search_space(controller: str = "bt", init_depth: int = 3, init_shape: str = 
     check_controller(controller)
     if controller == "bt":
         return Trees(init_depth=init_depth, init_shape=init_shape)
-    from game.neural import NeuralPolicies
-
-    return NeuralPolicies.build(red=(N_OBS, N_ACT), hidden=hidden, activation=activation,
-                                density=density)
+    return Networks.build(red=(N_OBS, N_ACT), hidden=hidden, activation=activation,
+                          density=density)
 
 
 def variation(controller: str = "bt", iso_sigma: float = 0.01, line_sigma: float = 0.2,
@@ -179,11 +185,16 @@ def register_commands(cli):
 
 @hookimpl
 def register_studies(register):
-    """``parabellum-variants``: the paper's seven GAME variants and ablations."""
+    """``parabellum-variants``: the paper's seven GAME variants and ablations;
+    ``parabellum-bt-vs-neural``: trees against networks."""
     register("parabellum-variants", _study,
              help="GAME-SO, GAME-MO, no bootstrap, Diversity-only, Quality-only, Positions, "
                   "Handcrafted: size, complexity, coverage, QD-score, open-endedness, top-10 "
                   "Elo, seed robustness, atomic-usage trends, arms race")
+    register("parabellum-bt-vs-neural", _neural_study,
+             help="behaviour trees against neural controllers at equal budget: Elo, size, "
+                  "open-endedness, joint coverage, joint Elo and head to head (trees meet "
+                  "networks)")
 
 
 @hookimpl
@@ -196,6 +207,12 @@ def register_report_sections(register):
 
 def _study():
     from .study import make_study
+
+    return make_study()
+
+
+def _neural_study():
+    from .study_neural import make_study
 
     return make_study()
 

@@ -37,6 +37,10 @@ atomic-usage measures and the entropy over atomics read neural runs too.
 
 from __future__ import annotations
 
+from typing import Any
+
+from game.neural import MLP, NeuralPolicies
+
 from . import trees as T
 
 #: the action head: one logit per atomic, in this order (the text of a tree leaf)
@@ -79,11 +83,44 @@ def action_leaves() -> list[T.Tree]:
     return [("A", tuple(a.split())) for a in ACTIONS]
 
 
-def mlp(hidden="32", activation: str = "tanh"):
+def mlp(hidden="32", activation: str = "tanh") -> MLP:
     """The network every unit runs: :data:`N_OBS` inputs, :data:`N_ACT` logits."""
-    from game.neural import MLP
-
     return MLP(N_OBS, N_ACT, hidden, activation)
+
+
+class Networks(NeuralPolicies):
+    """The neural controller's search space: :class:`game.neural.NeuralPolicies` of
+    :func:`mlp`, both sides the same architecture.
+
+    It also decodes and validates a behaviour tree (its text form), which the neural battle
+    plays too: a study's joint round-robin decodes every pick with its first run's search
+    space, so a neural first arm lets trees meet networks there. Its own genomes, samples
+    and variations are always networks.
+    """
+
+    def from_json(self, data: Any) -> Any:
+        """A network's weights (a list of floats), or a tree (its text)."""
+        if isinstance(data, str):
+            return T.parse(data)
+        return super().from_json(data)
+
+    def to_json(self, genome: Any) -> Any:
+        """A list of floats, or a tree's text."""
+        if isinstance(genome, tuple):
+            return T.unparse(genome)
+        return super().to_json(genome)
+
+    def validate(self, genome: Any, side) -> str | None:
+        """None for a network of the side's length (or a valid tree), else why not."""
+        if isinstance(genome, tuple):
+            return T.invalid_reason(genome)
+        return super().validate(genome, side)
+
+    def size(self, genome: Any) -> float:
+        """Non-zero connection weights (a tree: its number of nodes)."""
+        if isinstance(genome, tuple):
+            return float(T.n_nodes(genome))
+        return super().size(genome)
 
 
 def check_controller(controller: str) -> None:
