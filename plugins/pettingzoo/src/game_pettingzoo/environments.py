@@ -191,7 +191,7 @@ class Space:
 
 
 def _space(env: Any, agent: str, where: str) -> Space:
-    from gymnasium import spaces
+    from gymnasium import spaces  # here: `game plugins` imports this module, not gymnasium
 
     obs, act = env.observation_space(agent), env.action_space(agent)
     masked = False
