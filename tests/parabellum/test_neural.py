@@ -5,7 +5,7 @@ import pytest
 from game.config import ConfigError, build, resolve
 from game.model import Matchup
 from game.testing import DomainConformance, outcome_differences
-from game_parabellum import ACTIONS, Battle, Mutation, Trees, parse, search_space
+from game_parabellum import ACTIONS, Battle, Mutation, Trees, make_search_space, parse
 from game_parabellum import atomics as A
 
 from .conftest import MAX_HEALTH
@@ -92,7 +92,7 @@ def test_a_tree_meets_a_network_in_one_battle(net):
 
 
 def test_a_duel_does_not_depend_on_its_batch_or_its_batch_mates(net):
-    space = search_space(controller="neural", hidden="")
+    space = make_search_space(controller="neural", hidden="")
     rng = np.random.default_rng(1)
     red, blue = space.sample(rng, "red"), space.sample(rng, "blue")
     alone = net.evaluate([Matchup(red, blue, 3)])

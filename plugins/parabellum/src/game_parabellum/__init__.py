@@ -71,7 +71,7 @@ def _neural_options():
     return policy_options()
 
 
-def search_space(controller: str = "bt", init_depth: int = 3, init_shape: str = "reference",
+def make_search_space(controller: str = "bt", init_depth: int = 3, init_shape: str = "reference",
                  hidden: str = "32", activation: str = "tanh", density: float = 1.0):
     """Trees (``controller = "bt"``) or :class:`game.neural.NeuralPolicies` of the neural
     controller's network (``"neural"``: :mod:`game_parabellum.neural`)."""
@@ -82,7 +82,7 @@ def search_space(controller: str = "bt", init_depth: int = 3, init_shape: str = 
                           density=density)
 
 
-def variation(controller: str = "bt", iso_sigma: float = 0.01, line_sigma: float = 0.2,
+def make_variation(controller: str = "bt", iso_sigma: float = 0.01, line_sigma: float = 0.2,
               prune: float = 0.01, grow: float = 0.01):
     """The paper's tree operators (``"bt"``) or the core's Iso+LineDD on the network's
     weights (``"neural"``)."""
@@ -94,7 +94,7 @@ def variation(controller: str = "bt", iso_sigma: float = 0.01, line_sigma: float
     return IsoLineDD(iso_sigma=iso_sigma, line_sigma=line_sigma, prune=prune, grow=grow)
 
 
-def battle(controller: str = "bt", hidden: str = "32", activation: str = "tanh", **options):
+def make_battle(controller: str = "bt", hidden: str = "32", activation: str = "tanh", **options):
     """The JAX battle with either controller."""
     return Battle(controller=controller, hidden=hidden, activation=activation, **options)
 
@@ -102,7 +102,7 @@ def battle(controller: str = "bt", hidden: str = "32", activation: str = "tanh",
 @hookimpl
 def register_search_spaces(register):
     """Behaviour trees of at most 100 leaves, or the neural controller's weights."""
-    register("parabellum", search_space,
+    register("parabellum", make_search_space,
              options={"controller": CONTROLLER, **_neural_options(),
                       "init_depth": Option(3, min=0, max=10, help="random trees' depth"),
                       "init_shape": Option("reference", choices=("reference", "ours"),
@@ -116,7 +116,7 @@ def register_search_spaces(register):
 @hookimpl
 def register_variations(register):
     """The paper's delete / add / change / replace / crossover operators."""
-    register("parabellum", variation,
+    register("parabellum", make_variation,
              options={"controller": CONTROLLER,
                       "iso_sigma": Option(0.01, min=0.0, max=100.0,
                                           help="neural: Iso+LineDD's isotropic noise"),
@@ -134,7 +134,7 @@ def register_variations(register):
 def register_evaluators(register):
     """The JAX battle."""
     neural = _neural_options()
-    register("parabellum", battle, options={
+    register("parabellum", make_battle, options={
         "controller": CONTROLLER, "hidden": neural["hidden"],
         "activation": neural["activation"],
         "steps": Option(100, min=1, max=10_000, help="battle steps"),
