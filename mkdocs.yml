@@ -23,6 +23,7 @@ nav:
       - Variants and baselines: guides/variants.md
       - Analysing runs: guides/analysis.md
       - Reproducing the paper: guides/studies.md
+      - Neural policies, any two-player game: guides/neural.md
       - Vision embedding descriptors: guides/vem.md
       - Running on a cluster: guides/dask.md
       - The run store: guides/store.md
@@ -36,6 +37,8 @@ nav:
       - Parabellum: domains/parabellum.md
       - Hearthbreaker: domains/hearthbreaker.md
       - Hearthbreaker cards: domains/hearthbreaker-cards.md
+      - PettingZoo games (game-pettingzoo): domains/pettingzoo.md
+      - OpenSpiel games (game-openspiel): domains/openspiel.md
       - Vision embeddings (game-clip): domains/clip.md
       - Blotto (the example): domains/blotto.md
   - Reference:
@@ -49,6 +52,7 @@ nav:
       - Commands: reference/commands.md
       - game.testing: reference/testing.md
       - game.studies: reference/studies.md
+      - game.neural: reference/neural.md
 
 validation:
   omitted_files: warn

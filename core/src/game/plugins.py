@@ -132,7 +132,8 @@ FIRST_PARTY: tuple[FirstParty, ...] = (
         **dict.fromkeys(("domains", "search_spaces", "variations", "evaluators", "renderers"),
                         ("parabellum",)),
         "descriptors": ("parabellum-positions", "parabellum-handcrafted"),
-        "studies": ("parabellum-variants",), "report_sections": ("atomic-usage",)}),
+        "studies": ("parabellum-variants", "parabellum-bt-vs-neural"),
+        "report_sections": ("atomic-usage",)}),
     FirstParty("game-hearthbreaker", "plugins/hearthbreaker", {
         **dict.fromkeys(("domains", "search_spaces", "variations", "evaluators"),
                         ("hearthbreaker",)),
@@ -140,6 +141,10 @@ FIRST_PARTY: tuple[FirstParty, ...] = (
         "report_sections": ("vs-starting",)}),
     FirstParty("game-clip", "plugins/clip_descriptor",
                {"descriptors": ("clip", "efficientnet-lite0")}),
+    FirstParty("game-pettingzoo", "plugins/pettingzoo", dict.fromkeys(
+        ("domains", "search_spaces", "evaluators", "renderers"), ("pettingzoo",))),
+    FirstParty("game-openspiel", "plugins/openspiel", dict.fromkeys(
+        ("domains", "search_spaces", "evaluators", "renderers"), ("openspiel",))),
 )
 
 
