@@ -27,12 +27,17 @@ for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np  # noqa: E402
 import pyspiel  # noqa: E402
 from game.model import Matchup  # noqa: E402
-from game_openspiel import Duel, policies  # noqa: E402
+from game_openspiel import Duel, games, policies  # noqa: E402
 
 
-def bare(game, n: int, seed: int) -> float:
-    """Seconds for ``n`` games of uniform random play, the plain pyspiel loop."""
+def bare(game, n: int, seed: int, observe: str = "") -> tuple[float, int]:
+    """Seconds and moves for ``n`` games of uniform random play, the plain pyspiel loop;
+    with ``observe`` (``"observation"`` or ``"information_state"``) the mover's tensor is
+    also read before each move, through an observer as the adapter does (what any policy
+    that looks at the game must pay)."""
     rng = random.Random(seed)
+    observer = games.observer(game, observe) if observe else None
+    moves = 0
     t = time.perf_counter()
     for _ in range(n):
         state = game.new_initial_state()
@@ -41,17 +46,22 @@ def bare(game, n: int, seed: int) -> float:
                 actions, probs = zip(*state.chance_outcomes(), strict=True)
                 state.apply_action(rng.choices(actions, probs)[0])
             else:
+                if observer is not None:
+                    observer.set_from(state, state.current_player())
                 state.apply_action(rng.choice(state.legal_actions()))
+                moves += 1
         state.returns()
-    return time.perf_counter() - t
+    return time.perf_counter() - t, moves
 
 
-def adapter(duel: Duel, matchups: list[Matchup], batch: int) -> float:
-    """Seconds for the adapter to play ``matchups`` in batches of ``batch``."""
+def adapter(duel: Duel, matchups: list[Matchup], batch: int) -> tuple[float, int]:
+    """Seconds and moves for the adapter to play ``matchups`` in batches of ``batch``."""
+    moves = 0
     t = time.perf_counter()
     for start in range(0, len(matchups), batch):
-        duel.evaluate(matchups[start:start + batch])
-    return time.perf_counter() - t
+        for o in duel.evaluate(matchups[start:start + batch]):
+            moves += round(float(o.features["length"][0]) * duel.max_length * duel.rounds)
+    return time.perf_counter() - t, moves
 
 
 def main() -> None:
@@ -67,7 +77,8 @@ def main() -> None:
           f"{pyspiel.__version__ if hasattr(pyspiel, '__version__') else '?'}, "
           f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}")
     print(f"{'game':<14} {'sampling':<8} {'bare duels/s':>13} {'adapter duels/s':>16} "
-          f"{'ratio':>7}")
+          f"{'bare moves/s':>13} {'+observe':>10} {'adapter moves/s':>16} {'ratio':>6} "
+          f"{'vs +observe':>11}")
     for name in args.games.split(","):
         game = pyspiel.load_game(name)
         sampling = "sample" if "poker" in name else "greedy"
@@ -78,14 +89,21 @@ def main() -> None:
                     for i in range(args.duels)]
         adapter(duel, matchups[:args.batch], args.batch)  # warm: observer, imports
         bare(game, 50, 0)
-        times_bare, times_adapter = [], []
+        runs: dict[str, list[tuple[float, int]]] = {"bare": [], "observe": [], "adapter": []}
         for r in range(args.repeats):
-            times_bare.append(bare(game, args.duels, r))
-            times_adapter.append(adapter(duel, matchups, args.batch))
-        b = args.duels / statistics.median(times_bare)
-        a = args.duels / statistics.median(times_adapter)
-        print(f"{name:<14} {sampling:<8} {b:13.0f} {a:16.0f} {a / b:6.0%}")
-    print("target: adapter >= 80 % of the bare loop")
+            runs["bare"].append(bare(game, args.duels, r))
+            runs["observe"].append(bare(game, args.duels, r, duel.input))
+            runs["adapter"].append(adapter(duel, matchups, args.batch))
+        duels = {k: args.duels / statistics.median(t for t, _ in v) for k, v in runs.items()}
+        moves = {k: statistics.median(m / t for t, m in v) for k, v in runs.items()}
+        print(f"{name:<14} {sampling:<8} {duels['bare']:13.0f} {duels['adapter']:16.0f} "
+              f"{moves['bare']:13.0f} {moves['observe']:10.0f} {moves['adapter']:16.0f} "
+              f"{moves['adapter'] / moves['bare']:6.0%} "
+              f"{moves['adapter'] / moves['observe']:11.0%}")
+    print("ratio: the adapter's moves/s over the bare loop's (greedy networks play shorter "
+          "or longer games than uniform random play, so duels/s alone misleads); "
+          "'+observe': the bare loop also reading the mover's tensor. Target (issue #18): "
+          "adapter >= 80 % of the bare loop")
 
 
 if __name__ == "__main__":

@@ -134,58 +134,90 @@ class Duel(Evaluator):
         # one game per (matchup, round), all in lockstep; game g belongs to matchup owner[g]
         owner = np.repeat(np.arange(len(matchups)), self.rounds)
         n = owner.size
-        genomes = (np.stack([np.asarray(m.red, dtype=np.float32) for m in matchups])[owner],
-                   np.stack([np.asarray(m.blue, dtype=np.float32) for m in matchups])[owner])
-        duel_rngs = [np.random.default_rng(m.seed) for m in matchups]
-        rngs = [duel_rngs[k] for k in owner]  # a matchup's rounds share its generator
+        # each side's networks unflattened once for the batch (one stack per layer)
+        layers = [self.mlp.unflatten(np.stack([np.asarray(getattr(m, side), dtype=np.float32)
+                                               for m in matchups])[owner])
+                  for side in ("red", "blue")]
+        # each matchup's generator, made when its first draw is needed (greedy games without
+        # chance never need one); a matchup's rounds share it
+        duel_rngs: dict[int, np.random.Generator] = {}
+
+        def rng_of(i: int) -> np.random.Generator:
+            k = int(owner[i])
+            if k not in duel_rngs:
+                duel_rngs[k] = np.random.default_rng(matchups[k].seed)
+            return duel_rngs[k]
+
         states = [self.game.new_initial_state() for _ in range(n)]
         counts = np.zeros((n, 2, self.bins), dtype=np.int64)
         sample = self.sampling == "sample"
         obs = np.empty((n, self.mlp.n_in), dtype=np.float32)
         mask = np.zeros((n, self.n_actions), dtype=bool)
+        if self._observer is None:
+            self._observer = games.observer(self.game, self.input)
+        observer = self._observer
+        tensor = observer.tensor
+        moved_rows: list[int] = []  # every move: its game, player and action
+        moved_players: list[int] = []
+        moved_actions: list[int] = []
         live = list(range(n))
         while live:
             for i in live:
                 state = states[i]
                 while state.is_chance_node():
-                    state.apply_action(_chance(state, rngs[i]))
+                    state.apply_action(_chance(state, rng_of(i)))
             live = [i for i in live if not states[i].is_terminal()]
-            for player in (0, 1):
-                rows = [i for i in live if states[i].current_player() == player]
+            by_player: tuple[list[int], list[int]] = ([], [])
+            for i in live:
+                by_player[states[i].current_player()].append(i)
+            for player, rows in enumerate(by_player):
                 if not rows:
                     continue
                 k = len(rows)
-                mask[:k] = False
+                # most games of the batch to move: every row of the stacks in one call (rows
+                # of the others are stale and ignored), cheaper than copying the movers'
+                # weights; a few: the movers' rows alone
+                full = 4 * k >= n
                 for j, i in enumerate(rows):
-                    obs[j] = self.observe(states[i], player)
-                    mask[j, states[i].legal_actions(player)] = True
-                logits = self.mlp.forward(genomes[player][rows], obs[:k])
-                u = np.array([rngs[i].random() for i in rows]) if sample else None
-                actions = choose(logits, mask[:k], u)
-                for i, action in zip(rows, actions.tolist(), strict=True):
+                    state = states[i]
+                    at = i if full else j
+                    observer.set_from(state, player)
+                    obs[at] = tensor
+                    mask[at] = state.legal_actions_mask(player)
+                if full:
+                    logits = self.mlp.forward(layers[player], obs)[rows]
+                    legal = mask[rows]
+                else:
+                    logits = self.mlp.forward([(w[rows], b[rows]) for w, b in layers[player]],
+                                              obs[:k])
+                    legal = mask[:k]
+                u = np.array([rng_of(i).random() for i in rows]) if sample else None
+                actions = choose(logits, legal, u).tolist()
+                for i, action in zip(rows, actions, strict=True):
                     states[i].apply_action(action)
-                    counts[i, player, self._bin_of[action]] += 1
-        r = self.rounds
-        return [self._outcome(states[k * r:(k + 1) * r], counts[k * r:(k + 1) * r])
-                for k in range(len(matchups))]
+                moved_rows += rows
+                moved_players += [player] * k
+                moved_actions += actions
+        np.add.at(counts, (np.asarray(moved_rows, dtype=np.int64),
+                           np.asarray(moved_players, dtype=np.int64),
+                           self._bin_of[np.asarray(moved_actions, dtype=np.int64)]), 1)
+        return self._outcomes(states, counts, len(matchups))
 
-    def _outcome(self, states: list[Any], counts: np.ndarray) -> Outcome:
-        """One matchup's outcome from its rounds: mean returns, moves pooled, the first
-        round's history as the trajectory."""
-        if len(states) == 1:
-            returns = states[0].returns()
-        else:
-            returns = np.mean([s.returns() for s in states], axis=0)
-        counts = counts.sum(axis=0)  # (2, bins)
-        moves = counts.sum(axis=1, keepdims=True)
-        shares = counts / np.maximum(moves, 1)
-        length = float(moves.sum()) / len(states) / max(self.max_length, 1)
-        return Outcome(
-            float(returns[0]) / self.scale, float(returns[1]) / self.scale,
-            features={"length": np.array([length], np.float32),
-                      "actions": shares.astype(np.float32).ravel()},
-            trajectory=np.asarray(states[0].history(), dtype=np.int32),
-        )
+    def _outcomes(self, states: list[Any], counts: np.ndarray, m: int) -> list[Outcome]:
+        """The ``m`` matchups' outcomes from their rounds (``states`` and ``counts`` hold
+        ``rounds`` games per matchup, in order): mean returns, moves pooled, the first
+        round's history as the trajectory. Computed for the whole batch at once."""
+        r = self.rounds
+        pooled = counts.reshape(m, r, 2, self.bins).sum(axis=1)  # (m, 2, bins)
+        moves = pooled.sum(axis=2, keepdims=True)
+        shares = (pooled / np.maximum(moves, 1)).astype(np.float32).reshape(m, 2 * self.bins)
+        lengths = (moves.sum(axis=(1, 2)) / r / max(self.max_length, 1)).astype(np.float32)
+        returns = (np.array([s.returns() for s in states], dtype=np.float64).reshape(m, r, 2)
+                   .mean(axis=1) / self.scale).tolist()
+        return [Outcome(returns[k][0], returns[k][1],
+                        features={"length": lengths[k:k + 1], "actions": shares[k]},
+                        trajectory=np.asarray(states[k * r].history(), dtype=np.int32))
+                for k in range(m)]
 
     # -- OpenSpiel's own evaluation (``game analyze``) ------------------------------------
 
@@ -200,12 +232,17 @@ class Duel(Evaluator):
 
 
 def _chance(state: Any, rng: np.random.Generator) -> int:
-    """A chance outcome drawn from its probabilities (inverse CDF of one uniform)."""
+    """A chance outcome drawn from its probabilities: the first whose cumulative
+    probability passes one uniform times their total (inverse CDF; plain Python, as the
+    outcomes are few)."""
     outcomes = state.chance_outcomes()
-    probs = np.array([p for _, p in outcomes], dtype=np.float64)
-    cdf = np.cumsum(probs)
-    pick = int(np.searchsorted(cdf, rng.random() * cdf[-1], side="right"))
-    return int(outcomes[min(pick, len(outcomes) - 1)][0])
+    x = rng.random() * sum(p for _, p in outcomes)
+    acc = 0.0
+    for action, p in outcomes:
+        acc += p
+        if acc > x:
+            return int(action)
+    return int(outcomes[-1][0])
 
 
 def _bad_genome(genome: Any, n_params: int) -> str:
