@@ -34,6 +34,10 @@ LINKS = {
     "plugins/parabellum": "domains/parabellum.md",
     "plugins/hearthbreaker": "domains/hearthbreaker.md",
     "plugins/clip_descriptor/README.md": "domains/clip.md",
+    "plugins/pettingzoo": "domains/pettingzoo.md",
+    "plugins/openspiel": "domains/openspiel.md",
+    "docs/domains/parabellum.md#neural-controller": "domains/parabellum.md#neural-controller",
+    "#analysing-runs": "guides/analysis.md",
     "CARDS.md": "domains/hearthbreaker-cards.md",
 }
 
