@@ -35,7 +35,11 @@ def test_the_domain_and_its_components_are_registered(parabellum):
     assert config.domain == {"init_depth": 3, "init_shape": "reference", "steps": 100,
                              "units": 32, "probes": 4,
                              "batch": 16, "geometry": "reference", "fitness": "reference",
-                             "frame_size": 224, "dot": 2}
+                             "frame_size": 224, "dot": 2,
+                             # the neural controller's (domain.controller=neural), unused by bt
+                             "controller": "bt", "hidden": "32", "activation": "tanh",
+                             "density": 1.0, "iso_sigma": 0.01, "line_sigma": 0.2,
+                             "prune": 0.01, "grow": 0.01}
 
 
 def test_the_score_is_red_share_of_the_difference(parabellum):

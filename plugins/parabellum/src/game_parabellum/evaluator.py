@@ -216,7 +216,10 @@ class Battle(Evaluator):
 
     def _check_weights(self, genome):
         """(weights, None) or (None, reason) for a neural side's flat weights."""
-        w = np.asarray(genome)
+        try:
+            w = np.asarray(genome)
+        except (ValueError, TypeError) as exc:
+            return None, f"not a weight vector: {' '.join(str(exc).split())[:80]}"
         n = self.mlp.n_params
         if w.ndim != 1 or w.shape[0] != n:
             return None, f"expected {n} weights for {self.mlp.describe()}, got shape {w.shape}"
@@ -240,8 +243,10 @@ class Battle(Evaluator):
 
     def _check(self, genome):
         """(tree, None) or (None, reason) for a red or blue phenotype (a tree or its text),
-        or (weights, None) for a neural side's flat weights (a numpy array or a list)."""
-        if isinstance(genome, (np.ndarray, list)):
+        or (weights, None) for a neural side's flat weights (a numpy array; a list of numbers
+        too when ``controller = "neural"``)."""
+        if isinstance(genome, np.ndarray) or (self.controller == "neural"
+                                              and isinstance(genome, list)):
             return self._check_weights(genome)
         if isinstance(genome, str):
             try:
@@ -274,7 +279,8 @@ class Battle(Evaluator):
             (red, why_r), (blue, why_b) = self._check(m.red), self._check(m.blue)
             if why_r or why_b:
                 bad = m.red if why_r else m.blue
-                what = "network" if isinstance(bad, (np.ndarray, list)) else "tree"
+                what = "network" if isinstance(bad, np.ndarray) or (
+                    self.controller == "neural" and isinstance(bad, list)) else "tree"
                 outcomes[i] = Outcome.invalid(f"bad {'red' if why_r else 'blue'} {what}: "
                                               f"{why_r or why_b}")
             else:
