@@ -1,7 +1,7 @@
 """Throughput of the PettingZoo adapter (neural policies, a batch in lockstep) against the
 bare PettingZoo loop with a random policy, on the same games and episode caps.
 
-For each shipped game (connect-four: AEC, Discrete with an action mask; simple-tag: parallel,
+For each shipped game (connect-four: AEC, Discrete with an action mask; simple-push: parallel,
 continuous Box actions) the benchmark times, in one process and interleaved (bare, adapter,
 bare, ...; ``--repeats`` pairs, so both see the same load):
 
@@ -12,9 +12,9 @@ bare, ...; ``--repeats`` pairs, so both see the same load):
   genomes of the domain's default architecture, 32 tanh units), which plays them in lockstep
   with one ``MLP.forward`` per side per step.
 
-Greedy networks and random moves do not make Connect Four games of the same length, so the
+Networks and uniformly random moves do not make Connect Four games of the same length, so the
 figure compared is environment steps per second (moves, or cycles for the parallel API), with
-duels/s beside it; simple-tag's episodes always last the cap (25 cycles), so there both agree.
+duels/s beside it; simple-push's episodes always last the cap (25 cycles), so there both agree.
 Each figure is the median over the repeats; ``ratio`` is adapter over bare steps/s (the
 issue's target: >= 80 %).
 
@@ -34,7 +34,7 @@ from game import Matchup
 from game_pettingzoo import Duel, policies
 
 TARGET = 0.80
-GAMES = ("connect-four", "simple-tag")
+GAMES = ("connect-four", "simple-push")
 
 
 def bare(duel: Duel, seeds: list[int]) -> tuple[float, int]:

@@ -3,27 +3,28 @@
 from game.testing import DomainConformance
 
 
-class TestConnectFourConformance(DomainConformance):
+class TestConnectFourGreedyConformance(DomainConformance):
     domain = "pettingzoo"
     plugins = "game-pettingzoo"
-    options = {"env": "connect-four", "hidden": "8"}
+    options = {"env": "connect-four", "sampling": "greedy", "hidden": "8"}
     n_determinism = 16
     n_fresh_process = 2
 
 
 class TestConnectFourSamplingConformance(DomainConformance):
-    """Sampled actions draw from each duel's own generator: still deterministic."""
+    """Sampled actions (connect-four's default) draw from each duel's own generator: still
+    deterministic."""
 
     domain = "pettingzoo"
     plugins = "game-pettingzoo"
-    options = {"env": "connect-four", "sampling": "sample", "hidden": "8"}
+    options = {"env": "connect-four", "hidden": "8"}
     n_determinism = 16
     n_fresh_process = 0
 
 
-class TestSimpleTagConformance(DomainConformance):
+class TestSimplePushConformance(DomainConformance):
     domain = "pettingzoo"
     plugins = "game-pettingzoo"
-    options = {"env": "simple-tag", "max_steps": 10, "hidden": "8"}
+    options = {"env": "simple-push", "max_steps": 10, "hidden": "8"}
     n_determinism = 8
     n_fresh_process = 2

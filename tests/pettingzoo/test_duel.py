@@ -14,7 +14,8 @@ from .conftest import column_policy, play
 
 @pytest.fixture(scope="module")
 def connect_four():
-    return Duel(env="connect-four", hidden="8")
+    # greedy: the hand-checked lines below need the best legal logit every move
+    return Duel(env="connect-four", sampling="greedy", hidden="8")
 
 
 def test_column_zero_beats_column_one_on_its_fourth_move(connect_four):
@@ -59,7 +60,7 @@ def test_masking_never_plays_a_full_column(connect_four):
 
 
 def test_the_episode_cap_ends_a_game_as_a_draw():
-    duel = Duel(env="connect-four", hidden="8", max_steps=6)
+    duel = Duel(env="connect-four", sampling="greedy", hidden="8", max_steps=6)
     mlp = duel.mlps["red"]
     out = play(duel, column_policy(mlp, 0), column_policy(mlp, 1))  # Red would win at move 7
     assert (out.fitness_red, out.fitness_blue) == (0.0, 0.0)
@@ -68,13 +69,17 @@ def test_the_episode_cap_ends_a_game_as_a_draw():
     assert red_score(0.0, 0.0) == 0.5
 
 
-def test_sampled_moves_depend_on_the_seed_and_stay_legal():
-    duel = Duel(env="connect-four", hidden="8", sampling="sample")
+def test_connect_four_samples_its_moves_by_default_and_they_stay_legal():
+    duel = Duel(env="connect-four", hidden="8")  # domain.sampling = auto: connect-four's
     space = policies(env="connect-four", hidden="8")
     g = space.sample(np.random.default_rng(0), "red")
     outs = duel.evaluate([Matchup(g, g, s) for s in range(12)])
     assert all(o.valid and o.fitness_red + o.fitness_blue == 0 for o in outs)
     assert len({tuple(o.trajectory["actions"]) for o in outs}) > 1  # the draws differ
+    greedy = Duel(env="connect-four", hidden="8", sampling="greedy")
+    lines = {tuple(o.trajectory["actions"]) for o in
+             greedy.evaluate([Matchup(g, g, s) for s in range(4)])}
+    assert len(lines) == 1  # one fixed line whatever the seed
 
 
 def test_one_network_call_per_side_to_move_and_step(monkeypatch, connect_four):
@@ -97,6 +102,35 @@ def test_one_network_call_per_side_to_move_and_step(monkeypatch, connect_four):
     assert calls[0] == 16  # the whole batch in the first call
 
 
+def _idle(mlp) -> np.ndarray:
+    """A linear policy whose action is 0 on every component (tanh(-30) = -1: the low
+    bound): no force, the agent stays where the reset put it."""
+    g = np.zeros(mlp.n_params, np.float32)
+    g[-mlp.layers[-1][1]:] = -30
+    return g
+
+
+def test_simple_push_fitness_is_each_sides_mean_reward_per_cycle():
+    steps = 10
+    duel = Duel(env="simple-push", max_steps=steps, hidden="")
+    env = duel.game.make()
+    for seed in range(3):
+        out = play(duel, _idle(duel.mlps["red"]), _idle(duel.mlps["blue"]), seed)
+        env.reset(seed=seed)
+        world = env.unwrapped.world
+        adversary, agent = world.agents  # simple_push: adversary_0, agent_0
+        goal = agent.goal_a.state.p_pos
+        # docs: Blue's reward is minus its distance to the goal, Red's Blue's distance to the
+        # goal minus its own; nobody moves, so every cycle's rewards are the reset's
+        d_goal = float(np.linalg.norm(agent.state.p_pos - goal))
+        d_red = float(np.linalg.norm(adversary.state.p_pos - goal))
+        assert out.fitness_blue == pytest.approx(-d_goal, abs=1e-6)
+        assert out.fitness_red == pytest.approx(d_goal - d_red, abs=1e-6)
+        assert red_score(out.fitness_red, out.fitness_blue) == pytest.approx(
+            min(1, max(0, 0.5 + (2 * d_goal - d_red) / 4)), abs=1e-6)
+        assert out.features["length"][0] == 1.0
+
+
 def _bare_returns(env, red_action, blue_action, seed, steps):
     """Summed rewards per agent of the bare parallel loop with constant actions."""
     env.reset(seed=seed)
@@ -111,34 +145,30 @@ def _bare_returns(env, red_action, blue_action, seed, steps):
 
 
 @pytest.mark.parametrize("adversaries", [1, 2])
-def test_simple_tag_fitness_is_the_documented_map_of_the_rewards(adversaries):
+def test_a_team_of_adversaries_shares_one_network_and_its_mean_reward(adversaries):
     from mpe2 import simple_tag_v3
 
     steps = 15
-    kwargs = f'{{"num_adversaries": {adversaries}}}'
-    duel = Duel(env="simple-tag", env_kwargs=kwargs, max_steps=steps, hidden="")
+    kwargs = (f'{{"num_good": 1, "num_adversaries": {adversaries}, "num_obstacles": 2, '
+              '"continuous_actions": true}')
+    duel = Duel(env="mpe2.simple_tag_v3", env_kwargs=kwargs, max_steps=steps, hidden="")
     red_mlp, blue_mlp = duel.mlps["red"], duel.mlps["blue"]
     # linear policies with constant outputs: biases only. Red pushes right (+x) at full
     # strength, Blue does nothing (tanh(-30) = -1: the low bound 0 on every component)
     red = np.zeros(red_mlp.n_params, np.float32)
     red[-5:] = [-30, -30, 30, -30, -30]
-    blue = np.zeros(blue_mlp.n_params, np.float32)
-    blue[-5:] = -30
+    blue = _idle(blue_mlp)
     bare = simple_tag_v3.parallel_env(num_good=1, num_adversaries=adversaries,
-                                      num_obstacles=2, continuous_actions=True,
-                                      max_cycles=steps)
+                                      num_obstacles=2, continuous_actions=True)
     red_act = np.array([0, 0, 1, 0, 0], np.float32)
     blue_act = np.zeros(5, np.float32)
-    contact = 0
-    for seed in range(6):
+    for seed in range(4):
         out = play(duel, red, blue, seed)
         total = _bare_returns(bare, red_act, blue_act, seed, steps)
+        # docs: a module path's fitness is its team's summed reward, averaged over the team
         adv = np.mean([total[a] for a in total if a.startswith("adversary")])
-        good = total["agent_0"]
-        # docs: Red = 2 * share - 1 = -1 + 0.2 * R / steps; Blue = 1 + 0.2 * R / steps
-        assert out.fitness_red == pytest.approx(-1 + 0.2 * adv / steps, abs=1e-9)
-        assert out.fitness_blue == pytest.approx(1 + 0.2 * good / steps, abs=1e-9)
-        contact += adv > 0
+        assert out.fitness_red == pytest.approx(adv, abs=1e-9)
+        assert out.fitness_blue == pytest.approx(total["agent_0"], abs=1e-9)
     assert duel.game.team["red"] == tuple(f"adversary_{i}" for i in range(adversaries))
     assert duel.game.team["blue"] == ("agent_0",)
 

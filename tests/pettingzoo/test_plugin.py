@@ -16,7 +16,7 @@ def _build(**domain):
 
 
 @pytest.mark.parametrize("env, words", [
-    ("chess", "neither a configuration (connect-four, simple-tag) nor a module path"),
+    ("chess", "neither a configuration (connect-four, simple-push) nor a module path"),
     ("pettingzoo.classic.no_such_game_v0", "cannot be imported"),
 ])
 def test_a_bad_game_is_one_line_naming_the_configurations(env, words):
@@ -43,24 +43,24 @@ def test_a_module_path_outside_the_allow_list_is_never_imported(tmp_path, monkey
     ("{not json", "domain.env_kwargs is not JSON"),
     ("[1, 2]", "must be a JSON object"),
     ('{"render_mode": "human"}', "may not set render_mode"),
-    ('{"num_adversaries": "two"}', "could not be made"),
+    ('{"num_adversaries": 2}', "could not be made"),  # simple_push has no such argument
 ])
 def test_bad_environment_arguments_are_one_line(kwargs, words):
     with pytest.raises(ConfigError) as err:
-        _build(env="simple-tag", env_kwargs=kwargs)
+        _build(env="simple-push", env_kwargs=kwargs)
     assert "\n" not in str(err.value) and words in str(err.value)
 
 
 def test_prefixes_that_leave_an_agent_out_are_refused():
     with pytest.raises(ConfigError, match=r"agents \['adversary_1'\] are on neither side"):
-        _build(env="simple-tag", env_kwargs='{"num_adversaries": 2}', red="adversary_0",
-               blue="agent_")
+        _build(env="mpe2.simple_tag_v3", env_kwargs='{"num_adversaries": 2}',
+               red="adversary_0", blue="agent_")
     with pytest.raises(ConfigError, match="leave a side without agents"):
-        _build(env="simple-tag", red="adversary_", blue="nobody")
+        _build(env="simple-push", red="adversary_", blue="nobody")
 
 
 def test_frames_replay_the_moves_and_stop_at_the_end():
-    comps = _build(env="connect-four", hidden="8", frame_size=32)
+    comps = _build(env="connect-four", sampling="greedy", hidden="8", frame_size=32)
     duel, renderer = comps.evaluator, comps.renderer
     mlp = duel.mlps["red"]
     out = play(duel, column_policy(mlp, 0), column_policy(mlp, 1))  # 7 moves
@@ -76,10 +76,10 @@ def test_frames_replay_the_moves_and_stop_at_the_end():
 
 
 def test_the_default_descriptor_is_the_cheap_features_and_pixels_work_too():
-    comps = _build(env="simple-tag", max_steps=10, hidden="8")
+    comps = _build(env="simple-push", max_steps=10, hidden="8")
     assert comps.descriptor.dim == 1 + 2 + 5 + 5  # length, both fitnesses, mean actions
     pixels = build(resolve("pettingzoo", overrides={
-        "domain": {"env": "simple-tag", "max_steps": 10, "frame_size": 32},
+        "domain": {"env": "simple-push", "max_steps": 10, "frame_size": 32},
         "components": {"descriptor": "pixels"}}))
     assert pixels.descriptor.n_frames == 5 and pixels.renderer.frame_shape == (32, 32, 3)
 

@@ -3,7 +3,8 @@
 ``game run --plugin pettingzoo --set domain.env=connect-four`` coevolves two archives of MLP
 policies (:mod:`game.neural`), Red's and Blue's, in a PettingZoo environment (AEC or parallel
 API). Each side is one agent or one team of agents sharing one network; discrete actions are
-the best legal logit (or a draw from the softmax, ``domain.sampling = sample``), continuous
+a draw from the softmax over the legal ones (connect-four) or the best legal logit
+(``domain.sampling``), continuous
 ones the network's output squashed into the action space's bounds. Fitness comes from the
 environment's rewards (:class:`Environment`, documented per shipped game in
 ``docs/domains/pettingzoo.md``); frames come from replaying a duel's moves with
@@ -30,7 +31,7 @@ __all__ = ["Duel", "Environment", "Game", "NAMESPACES", "Replay", "SHIPPED", "QU
 
 #: the options that say which game is played (search space, evaluator and renderer share them)
 GAME_OPTIONS = {
-    "env": Option("connect-four", help="a configuration (connect-four, simple-tag, or one a "
+    "env": Option("connect-four", help="a configuration (connect-four, simple-push, or one a "
                                        "plugin registers) or a module path under pettingzoo. "
                                        "or mpe2. exposing env() / parallel_env()"),
     "env_kwargs": Option("", help="JSON object of the environment's keyword arguments, over "
@@ -42,7 +43,7 @@ MAX_STEPS = Option(0, min=0, max=1_000_000,
                    help="episode cap: moves (AEC) or cycles (parallel); 0: the configuration's")
 
 #: a run in a minute or two on 2 cores; the domain's default settings, also its `quick` preset
-QUICK = {"n_gen": 6, "n_task": 8, "n_cell": 5, "budget": 256, "n_init": 32}
+QUICK = {"n_gen": 6, "n_task": 8, "n_cell": 5, "budget": 1500, "n_init": 40}
 #: the descriptors the domain offers (the first is the default); `--descriptor clip` too
 DESCRIPTORS = ("features", "pixels")
 
@@ -51,8 +52,10 @@ def red_score(fitness_red: float, fitness_blue: float) -> float:
     """Red's score in [0, 1]: ``0.5 + (fitness_red - fitness_blue) / 4``, clipped.
 
     Win / draw / loss (+1 / 0 / -1, zero-sum) scores 1 / 0.5 / 0 (connect-four's,
-    discounted by the length: a win 0.75 to 1, a loss 0 to 0.25); simple-tag's fitness
-    (``+-(2 * share - 1)``) scores Red's share of the steps in contact.
+    discounted by the length: a win 0.75 to 1, a loss 0 to 0.25). simple-push's fitnesses
+    are the mean rewards per cycle, Red ``d_goal - d_red`` and Blue ``-d_goal`` (``d_goal``
+    Blue's distance to its goal, ``d_red`` Red's): Red scores ``0.5 + (2 d_goal - d_red) /
+    4``, more the farther it keeps Blue from the goal and the nearer it stays itself.
     """
     return min(1.0, max(0.0, 0.5 + (fitness_red - fitness_blue) / 4.0))
 
@@ -83,9 +86,10 @@ def register_evaluators(register):
     neural = policy_options()
     register("pettingzoo", Duel, options={
         **GAME_OPTIONS, "max_steps": MAX_STEPS,
-        "sampling": Option("greedy", choices=("greedy", "sample"),
-                           help="discrete actions: the best legal logit, or a draw from the "
-                                "softmax with the duel's own generator"),
+        "sampling": Option("auto", choices=("auto", "greedy", "sample"),
+                           help="discrete actions: the best legal logit (greedy), a draw from "
+                                "the softmax with the duel's own generator (sample), or the "
+                                "configuration's (auto: connect-four samples, others greedy)"),
         "hidden": neural["hidden"], "activation": neural["activation"],
     }, help="a PettingZoo game between two neural policies (AEC or parallel)")
 
@@ -132,7 +136,7 @@ def register_domains(register):
         descriptors=list(DESCRIPTORS),
         config=QUICK,
         presets={"quick": QUICK},
-        help="any two-sided PettingZoo game (domain.env: connect-four, simple-tag, or a "
+        help="any two-sided PettingZoo game (domain.env: connect-four, simple-push, or a "
              "pettingzoo./mpe2. module path) between evolved neural policies",
         score=red_score,
     )

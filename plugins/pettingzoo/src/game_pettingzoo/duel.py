@@ -1,7 +1,8 @@
 """The evaluator: a batch of duels played in lockstep, one network call per side per step.
 
 Each duel has its own environment instance (kept between calls, reset with the duel's seed)
-and, with ``domain.sampling = sample``, its own ``numpy.random.default_rng(seed)`` for its
+and, when its discrete actions are sampled (``domain.sampling = sample``, or ``auto`` for a
+configuration that samples, as connect-four), its own ``numpy.random.default_rng(seed)`` for its
 action draws, one uniform per agent move in the order the duel makes them: an outcome depends
 only on the two genomes and the seed, never on its batch-mates.
 
@@ -21,7 +22,7 @@ import numpy as np
 from game import Evaluator, Matchup, Outcome
 from game.neural import ENCODING, MLP, choose, squash
 
-from .environments import Game, resolve
+from .environments import SAMPLING, Game, resolve
 
 TRAJECTORY = "pettingzoo-actions"
 SIDES = ("red", "blue")
@@ -80,8 +81,10 @@ class Duel(Evaluator):
 
     Args:
         env, env_kwargs, red, blue, max_steps: the game (:func:`resolve`).
-        sampling: "greedy" (argmax over the legal actions) or "sample" (a draw from the
-            softmax with the duel's own generator); discrete actions only.
+        sampling: "greedy" (argmax over the legal actions), "sample" (a draw from the
+            softmax with the duel's own generator), or "auto" (the configuration's
+            :attr:`~game_pettingzoo.environments.Environment.sampling`); discrete actions
+            only.
         hidden, activation: the networks (as the search space's).
     """
 
@@ -90,9 +93,14 @@ class Duel(Evaluator):
     raises_invalid = True
 
     def __init__(self, env: str = "connect-four", env_kwargs: str = "", red: str = "",
-                 blue: str = "", max_steps: int = 0, sampling: str = "greedy",
+                 blue: str = "", max_steps: int = 0, sampling: str = "auto",
                  hidden: str = "32", activation: str = "tanh"):
+        if sampling not in ("auto", *SAMPLING):
+            raise ValueError(f"domain.sampling must be auto, greedy or sample, got "
+                             f"{sampling!r}")
         self.game = resolve(env, env_kwargs, red, blue, max_steps)
+        if sampling == "auto":
+            sampling = self.game.environment.sampling
         self.sampling = sampling == "sample"
         self.mlps = {s: MLP(self.game.space[s].n_in, self.game.space[s].n_out, hidden,
                             activation) for s in SIDES}

@@ -26,6 +26,8 @@ import numpy as np
 #: the namespaces a ``domain.env`` module path may name
 NAMESPACES = ("pettingzoo.", "mpe2.")
 APIS = ("aec", "parallel")
+#: how discrete actions are chosen (``domain.sampling`` also takes ``auto``: the configuration's)
+SAMPLING = ("greedy", "sample")
 _MODULE_PATH = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)+")
 
 
@@ -63,6 +65,8 @@ class Environment:
         discount: ``R`` is first multiplied by ``1 - discount * steps / max_steps``: a quick
             win is worth more than a slow one, a slow loss costs less than a quick one
             (0: the rewards as they are).
+        sampling: discrete actions under ``domain.sampling = auto`` (the default):
+            ``"greedy"`` or ``"sample"``.
         help: one line for ``game plugins`` and the docs.
         make: a module-level callable that makes the environment instead of ``module``
             (for a plugin's own environment class); it receives ``kwargs`` and
@@ -80,12 +84,16 @@ class Environment:
     reward_offset: tuple[float, float] = (0.0, 0.0)
     per_step: bool = False
     discount: float = 0.0
+    sampling: str = "greedy"
     help: str = ""
     make: Callable[..., Any] | None = attrs.field(default=None, eq=False)
 
     def __attrs_post_init__(self) -> None:
         if self.api not in APIS:
             raise ValueError(f"api must be one of {', '.join(APIS)}, got {self.api!r}")
+        if self.sampling not in SAMPLING:
+            raise ValueError(f"sampling must be one of {', '.join(SAMPLING)}, got "
+                             f"{self.sampling!r}")
         if not self.module and self.make is None:
             raise ValueError("an Environment needs a module path or a make callable")
 
@@ -101,21 +109,23 @@ class Environment:
 
 #: the shipped configurations: tested here, documented in docs/domains/pettingzoo.md
 SHIPPED: dict[str, Environment] = {
+    # sampled moves: a greedy network plays one fixed line against each opponent, and a line
+    # that beats one task says nothing about the next (the intergenerational Elo stays flat);
+    # a draw from the softmax rewards policies that win from many positions
     "connect-four": Environment(
         module="pettingzoo.classic.connect_four_v3", api="aec", red="player_0",
-        blue="player_1", max_steps=42, discount=0.5,
-        help="Connect Four (pettingzoo.classic): Red moves first; fitness = the reward (+1 "
-             "win, 0 draw, -1 loss) times 1 - moves / 84 (zero-sum)"),
-    "simple-tag": Environment(
-        module="mpe2.simple_tag_v3", api="parallel", red="adversary_", blue="agent_",
-        kwargs={"num_good": 1, "num_adversaries": 1, "num_obstacles": 2,
-                "continuous_actions": True},
-        max_steps=25, cap_kwarg="max_cycles",
-        # the adversary earns 10 per step in contact: Red = 2 * contact share - 1; the good
-        # agent loses 10 per contact and its boundary penalty: Blue = 1 - 2 * share - penalty
-        reward_scale=(0.2, 0.2), reward_offset=(-1.0, 1.0), per_step=True,
-        help="MPE predator-prey, 1 adversary (Red) vs 1 good agent (Blue), continuous "
-             "actions: fitness = +-(2 * share of steps in contact - 1)"),
+        blue="player_1", max_steps=42, discount=0.5, sampling="sample",
+        help="Connect Four (pettingzoo.classic), sampled moves: Red moves first; fitness = "
+             "the reward (+1 win, 0 draw, -1 loss) times 1 - moves / 84 (zero-sum)"),
+    "simple-push": Environment(
+        module="mpe2.simple_push_v3", api="parallel", red="adversary_", blue="agent_",
+        kwargs={"continuous_actions": True}, max_steps=25, cap_kwarg="max_cycles",
+        per_step=True,
+        # the rewards are dense (distances, every cycle): both sides have a gradient from
+        # the first random policies on, unlike simple_tag's contact-only rewards
+        help="MPE keep-away, 1 adversary (Red) vs 1 good agent (Blue), continuous actions: "
+             "fitness = each side's mean reward per cycle (Blue: minus its distance to "
+             "the goal; Red: Blue's distance to the goal minus its own)"),
 }
 
 #: configurations added by plugins through register_environment (name -> Environment)
