@@ -46,7 +46,8 @@ from .model import Side
 from .options import Option
 
 __all__ = ["MLP", "NeuralPolicies", "GaussianMutation", "IsoLineDD", "choose", "squash",
-           "policy_options", "parse_hidden", "ENCODING", "ACTIVATIONS"]
+           "policy_options", "parse_hidden", "ENCODING", "ACTIVATIONS", "GAUSSIAN_OPTIONS",
+           "ISO_LINE_DD_OPTIONS"]
 
 #: the encoding and phenotype tag of neural genomes
 ENCODING = "neural-mlp"
@@ -356,19 +357,21 @@ STRUCTURE_OPTIONS = {
     "grow": Option(0.01, min=0.0, max=1.0,
                    help="probability of adding each absent connection of a child"),
 }
+#: :class:`GaussianMutation`'s options (``domain.*``), for a domain that wraps it
+GAUSSIAN_OPTIONS = {"sigma": Option(0.05, min=0.0, max=100.0, help="mutation noise"),
+                    **STRUCTURE_OPTIONS}
+#: :class:`IsoLineDD`'s options (``domain.*``), for a domain that wraps it
+ISO_LINE_DD_OPTIONS = {
+    "iso_sigma": Option(0.01, min=0.0, max=100.0, help="isotropic noise"),
+    "line_sigma": Option(0.2, min=0.0, max=100.0, help="noise along the line between the parents"),
+    **STRUCTURE_OPTIONS}
 
 
 def register(register_variation: Any) -> None:
     """Register the two operators (called by :mod:`game.builtins`)."""
     register_variation(
-        "neural-gaussian", GaussianMutation,
-        options={"sigma": Option(0.05, min=0.0, max=100.0, help="mutation noise"),
-                 **STRUCTURE_OPTIONS},
+        "neural-gaussian", GaussianMutation, options=GAUSSIAN_OPTIONS,
         help="Gaussian mutation of neural-policy weights (one parent), with prune/grow")
     register_variation(
-        "neural-iso-line-dd", IsoLineDD,
-        options={"iso_sigma": Option(0.01, min=0.0, max=100.0, help="isotropic noise"),
-                 "line_sigma": Option(0.2, min=0.0, max=100.0,
-                                      help="noise along the line between the parents"),
-                 **STRUCTURE_OPTIONS},
+        "neural-iso-line-dd", IsoLineDD, options=ISO_LINE_DD_OPTIONS,
         help="Iso+LineDD of neural-policy weights (two parents), with prune/grow")

@@ -19,6 +19,7 @@ share of the other, 0 for the converse of the first.
 from __future__ import annotations
 
 from game import Option, hookimpl
+from game.neural import ISO_LINE_DD_OPTIONS
 
 from .battle import ACTION_KINDS, GEOMETRIES, MAX_UNITS_PER_TYPE, UNITS
 from .descriptors import VARIANTS, Handcrafted, Positions
@@ -117,15 +118,7 @@ def register_search_spaces(register):
 def register_variations(register):
     """The paper's delete / add / change / replace / crossover operators."""
     register("parabellum", make_variation,
-             options={"controller": CONTROLLER,
-                      "iso_sigma": Option(0.01, min=0.0, max=100.0,
-                                          help="neural: Iso+LineDD's isotropic noise"),
-                      "line_sigma": Option(0.2, min=0.0, max=100.0,
-                                           help="neural: noise along the parents' line"),
-                      "prune": Option(0.01, min=0.0, max=1.0,
-                                      help="neural: probability of removing a connection"),
-                      "grow": Option(0.01, min=0.0, max=1.0,
-                                     help="neural: probability of adding a connection")},
+             options={"controller": CONTROLLER, **ISO_LINE_DD_OPTIONS},
              help="bt: delete 35 %, add 21 %, change 7 %, replace 7 %, crossover 30 %; "
                   "neural: Iso+LineDD with prune/grow (game.neural)")
 
