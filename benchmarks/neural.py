@@ -70,7 +70,7 @@ def backends(repeats: int) -> None:
             x = x_t if per > 1 else x_t[:, None, :]
             with torch.no_grad():
                 for k, (w, b) in enumerate(layers):
-                    x = torch.bmm(x, w) + b[:, None, :]
+                    x = torch.bmm(x, w) + b  # b: (B, 1, o)
                     if k < len(layers) - 1:
                         x = torch.tanh(x)
             return x.numpy()
