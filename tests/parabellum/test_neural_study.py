@@ -40,6 +40,10 @@ def test_the_study_runs_and_reports_trees_against_networks(tmp_path, monkeypatch
     ids = set(findings["findings"])
     assert {"runs", "elo.top", "coverage.final", "measures.elo", "measures.size",
             "measures.novelty", "generations", "bt_vs_neural"} <= ids
+    # a study beyond the paper: the core sections cite the paper's measure, not its claim
+    for fid in ("elo.top", "coverage.final"):
+        assert findings["findings"][fid]["claim"] == ""
+        assert findings["findings"][fid]["paper"].startswith("not in the paper")
     elo = findings["findings"]["elo.top"]["values"]["all"]
     assert set(elo["elo"]) == {"neural", "bt"} and elo["invalid"] == 0
     # top 2 per side and run, 2 runs: every one of 4 Red picks met every one of 4 Blue picks

@@ -150,6 +150,9 @@ class Study:
         help: what it reproduces, in a line.
         paper: where the paper reports it (its sections, figures and tables).
         notes: where this study departs from the paper (e.g. the VEM), shown in the report.
+        beyond_paper: True for a study of ours that is not one of the paper's experiments
+            (e.g. behaviour trees against neural controllers): the core sections' findings
+            then cite the paper's analogous measure without its claim.
     """
 
     name: str
@@ -162,6 +165,7 @@ class Study:
     help: str = ""
     paper: str = ""
     notes: tuple[str, ...] = attrs.field(default=(), converter=tuple)
+    beyond_paper: bool = False
 
     def __attrs_post_init__(self) -> None:
         check_study(self)

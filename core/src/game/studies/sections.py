@@ -261,13 +261,14 @@ def joint_coverage(ctx: StudyContext) -> Section | None:
     csv = ctx.csv(anchor, ["matchup", "arm", "side", "measure", "generation", "median", "min",
                            "max", "replications"], rows)
     ctx.finding("coverage.final", section=anchor, values=values,
-                paper="coverage and QD-score on one 2D PCA of all variants' tournament "
-                      "behaviours, 100x100 grid, cumulative through generations (Parabellum "
-                      "\"Variants and ablations comparisons\" c-d; Wrestling \"Wrestling visual "
-                      "diversity through generations\")",
-                claim="GAME leads to higher coverage than GAME-CVT and Random, but lower than "
-                      "MTMB-ME (Wrestling); GAME requires the VEM to reach the highest "
-                      "diversity and QD-Score (Parabellum)")
+                **_cites(
+                    ctx, paper="coverage and QD-score on one 2D PCA of all variants' "
+                    "tournament behaviours, 100x100 grid, cumulative through generations "
+                    "(Parabellum \"Variants and ablations comparisons\" c-d; Wrestling "
+                    "\"Wrestling visual diversity through generations\")",
+                    claim="GAME leads to higher coverage than GAME-CVT and Random, but lower "
+                    "than MTMB-ME (Wrestling); GAME requires the VEM to reach the highest "
+                    "diversity and QD-Score (Parabellum)"))
     return Section(anchor, title, "".join(parts) + note(
         f"Cumulative coverage and QD-score over each side's generations on a {bins}x{bins} "
         "grid over the plane (a 2-D descriptor: cells of side "
@@ -406,11 +407,13 @@ def joint_elo(ctx: StudyContext) -> Section | None:
     table = ctx.table("joint-elo-tests", ["match-up", "arm A", "arm B", "median A", "median B",
                                           "U", "p", "p (Bonferroni)", ""], test_rows)
     ctx.finding("elo.top", section=anchor, values=values,
-                paper="\"Tournament ELO score between each replication's 10 best solutions\" "
-                      "(Parabellum); \"Wrestling best morphologies' quality\"",
-                claim="GAME-SO is significantly better than all variants but Quality-only "
-                      "(p < 0.001, Mann-Whitney U, Bonferroni) (Parabellum); GAME and GAME-CVT "
-                      "find better morphologies than MTMB-ME and Random (p < 0.001) (Wrestling)")
+                **_cites(
+                    ctx, paper="\"Tournament ELO score between each replication's 10 best "
+                    "solutions\" (Parabellum); \"Wrestling best morphologies' quality\"",
+                    claim="GAME-SO is significantly better than all variants but Quality-only "
+                    "(p < 0.001, Mann-Whitney U, Bonferroni) (Parabellum); GAME and GAME-CVT "
+                    "find better morphologies than MTMB-ME and Random (p < 0.001) "
+                    "(Wrestling)"))
     return Section(anchor, title, "".join(parts) + table + note(
         f"The {top} best tasks of each side of each run, by their Elo in their own run's "
         "intergenerational tournament, meet in one round-robin (every Red pick against every "
@@ -468,10 +471,11 @@ def seed_robustness(ctx: StudyContext) -> Section | None:
                                "Spearman rho, Red's Elo", "p", "Spearman rho, Blue's Elo", "p",
                                "Spearman rho, all"], rows)
     ctx.finding("seed_robustness", section=anchor, values=values,
-                paper="Robustness to fixed random seed (Parabellum: mean fitness change 0.04, "
-                      "mean absolute 0.18, Spearman 0.963 Red / 0.961 Blue; Hearthbreaker "
-                      "Table 3: Spearman > 0.987)",
-                claim="GAME is robust to the fixed random seed")
+                **_cites(
+                    ctx, paper="Robustness to fixed random seed (Parabellum: mean fitness "
+                    "change 0.04, mean absolute 0.18, Spearman 0.963 Red / 0.961 Blue; "
+                    "Hearthbreaker Table 3: Spearman > 0.987)",
+                    claim="GAME is robust to the fixed random seed"))
     return Section(anchor, title, table + note(
         f"The intergenerational tournament of {esc(ctx.study.arm(arm).title)}'s first "
         "replication, replayed with another duel seed: the change of every duel's fitness "
@@ -561,3 +565,13 @@ def generation_heatmap(ctx: StudyContext) -> Section | None:
         "arm's first replication. Later Red generations scoring higher against every Blue one "
         f"(and Blue likewise) is the arms race. Numbers: <a href=\"{esc(csv)}\">"
         f"{esc(csv)}</a>."))
+
+
+def _cites(ctx: StudyContext, paper: str, claim: str) -> dict[str, str]:
+    """A core section's ``paper`` and ``claim`` of a finding; for a study beyond the paper
+    (``Study.beyond_paper``, e.g. behaviour trees against neural controllers) the paper's
+    claim is not the study's: the reference says so and the claim is left out."""
+    if ctx.study.beyond_paper:
+        return {"paper": f"not in the paper (the paper's measure of its own variants: {paper})",
+                "claim": ""}
+    return {"paper": paper, "claim": claim}

@@ -71,6 +71,7 @@ def make_study() -> Study:
               'neural networks that map observations to actions, potentially employing '
               'neuroevolution" (not in the paper: issue 18)',
         notes=NOTES,
+        beyond_paper=True,
     )
 
 
