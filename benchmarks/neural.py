@@ -2,9 +2,9 @@
 
 1. ``game.neural.MLP.forward`` of one policy per duel, for a batch of duels at one step
    (what an adapter calls once per environment step, on layers unflattened once per batch),
-   numpy against torch (CPU, one thread) on the same weights and observations: the reason the core's forward is numpy. Shapes: a
-   batch of B duels, observation 42 (connect four's 6 x 7 board), hidden 32, 7 actions; and
-   B x 32 units per duel (a Parabellum side) for the per-unit case.
+   numpy against torch (CPU, one thread) on the same weights and observations: the reason
+   the core's forward is numpy. Shapes: a batch of B duels, observation 42, hidden 32,
+   7 actions; and B x 32 units per duel (a Parabellum side) for the per-unit case.
 2. Each adapter's own benchmark, run as a script in this process's interpreter
    (``benchmarks/neural_pettingzoo.py``, ``neural_openspiel.py``: duels/s of the adapter
    with neural policies against the bare environment loop with a random policy, target
