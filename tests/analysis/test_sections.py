@@ -18,6 +18,13 @@ EXPECTED = [("run", "Run"), ("elo", "Elo"), ("generations", "Red against Blue ge
             ("novelty", "Open-endedness and size"), ("pca", "Behaviour space"),
             ("archive", "Archive"), ("lineage", "Lineage"), ("duels", "Duels"),
             ("compare", "Comparison")]
+#: sections only some domains' runs have, by module: after which section of EXPECTED each comes
+ONLY_SOME = {"pairs": ("novelty", ("pair-measures", "Domain measures"))}
+#: the modules of SECTIONS in order
+ORDER = [a for a, _ in EXPECTED]
+for _module, (_after, _) in ONLY_SOME.items():
+    ORDER.insert(ORDER.index(_after) + 1, _module)
+SHOWN = {**{a: (a, t) for a, t in EXPECTED}, **{m: e for m, (_, e) in ONLY_SOME.items()}}
 
 
 @pytest.fixture(scope="module")
@@ -49,10 +56,12 @@ def close(ctx):
 
 
 def test_the_list_is_the_pages_sections_in_order():
-    assert [f.__module__.rsplit(".", 1)[1] for f in SECTIONS] == [a for a, _ in EXPECTED]
+    assert [f.__module__.rsplit(".", 1)[1] for f in SECTIONS] == ORDER
 
 
-@pytest.mark.parametrize("section", SECTIONS, ids=lambda f: f.__name__)
+@pytest.mark.parametrize("section", [f for f in SECTIONS
+                                     if f.__module__.rsplit(".", 1)[1] not in ONLY_SOME],
+                         ids=lambda f: f.__name__)
 def test_every_section_makes_its_html_for_a_small_run(runs, tmp_path, section):
     ctx = context(runs, tmp_path, compared=("s1",))
     try:
@@ -60,7 +69,7 @@ def test_every_section_makes_its_html_for_a_small_run(runs, tmp_path, section):
     finally:
         close(ctx)
     assert isinstance(made, Section)
-    assert (made.anchor, made.title) == EXPECTED[SECTIONS.index(section)]
+    assert (made.anchor, made.title) == SHOWN[section.__module__.rsplit(".", 1)[1]]
     assert made.html and "Not available" not in made.html
     # whatever it links to, it wrote into the folder and noted for the manifest
     for name in re.findall(r'src="([^"]+)"', made.html):
@@ -74,6 +83,7 @@ def test_a_section_without_anything_to_show_gives_none_and_the_others_say_why(ru
     finally:
         close(ctx)
     assert made.pop("compare_section") is None  # nothing compared
+    assert made.pop("pairs_section") is None  # blotto's evaluator declares no pair measures
     assert all(isinstance(m, Section) for m in made.values())
     # a 15-D descriptor: no heat map, and the section says why
     assert "15-dimensional" in made["archive_section"].html
@@ -129,7 +139,7 @@ def test_without_an_analysis_the_measure_sections_say_why(tmp_path, monkeypatch)
         page.parent.mkdir()
         ctx = ReportContext.build(store, page, videos=0)
         assert ctx.analysis is None and "both sides" in ctx.analyses[0].error
-        made = [f(ctx) for f in SECTIONS]
+        made = [f(ctx) for f in SECTIONS if f.__module__.rsplit(".", 1)[1] not in ONLY_SOME]
         assert made[-1] is None
         for m in made[1:6]:  # Elo, generations, coverage, novelty, behaviour space
             assert m.html.startswith('<p class="note">Not available: this run cannot be '
