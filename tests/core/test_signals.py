@@ -30,16 +30,24 @@ def start_mid_run(out, executor="process"):
                             stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
     main = psutil.Process(proc.pid)
-    deadline = time.monotonic() + 30
-    while True:
-        assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() < deadline, "the workers did not start"
-        children = main.children(recursive=True)
-        busy = [c for c in children if _cpu(c) > 0.05]
-        started = (out / "run.sqlite").exists()
-        if started and len(children) >= 3 and len(busy) >= 2:  # 2 workers, resource tracker
-            return proc, children
-        time.sleep(0.2)
+    deadline = time.monotonic() + 60  # a Dask cluster starts slowly on a loaded machine
+    try:
+        while True:
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "the workers did not start"
+            children = main.children(recursive=True)
+            busy = [c for c in children if _cpu(c) > 0.05]
+            started = (out / "run.sqlite").exists()
+            if started and len(children) >= 3 and len(busy) >= 2:  # 2 workers, tracker
+                return proc, children
+            time.sleep(0.2)
+    except BaseException:
+        # never leave the endless run behind (it would hold the Dask dashboard's port and
+        # fail the next Dask test)
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+        raise
 
 
 def _cpu(process):

@@ -311,3 +311,38 @@ def test_study_list_shows_arms_and_work_per_scale():
     # analysis: GAME, Random, pixels: 2 Red generations x 4 tasks against 1 Blue x 4;
     # MTMB-ME: its one Red generation's 4 tasks against its one Blue generation's 4
     assert smoke["analysis_duels"] == 2 * 2 * (3 * 8 * 4 + 4 * 4)
+
+
+def test_a_stored_run_of_other_settings_is_refused_but_a_newer_option_is_not_a_change(tmp_path):
+    """A run stored before a plugin added an option (its stored config lacks the key, the
+    default applies) continues; a run whose stored settings differ is refused in one line."""
+    import sqlite3
+
+    from game.studies.runner import load_study
+
+    study = load_study("blotto-variants")
+    root = tmp_path / "s"
+
+    def first(spec):
+        return spec.folder == "game--fields-3--seed-0"
+
+    assert [r.status for r in run_study(study, "smoke", root, executor="serial",
+                                        say=lambda _: None, only=first)] == ["ran"]
+    path = root / "runs" / "game--fields-3--seed-0" / "run.sqlite"
+
+    def edit(change):
+        with sqlite3.connect(path) as conn:
+            config = json.loads(conn.execute("SELECT value FROM meta WHERE key = 'config'"
+                                             ).fetchone()[0])
+            change(config["domain"])
+            conn.execute("UPDATE meta SET value = ? WHERE key = 'config'", (json.dumps(config),))
+
+    edit(lambda domain: domain.pop("work_ms"))  # stored before the option existed
+    lines = []
+    assert [r.status for r in run_study(study, "smoke", root, executor="serial",
+                                        say=lines.append, only=first)] == ["done"]
+    edit(lambda domain: domain.update(noise=0.5))  # the study's noise is 0.2
+    lines = []
+    assert [r.status for r in run_study(study, "smoke", root, executor="serial",
+                                        say=lines.append, only=first)] == ["failed"]
+    assert any("holds a run of other settings than this study's" in line for line in lines)

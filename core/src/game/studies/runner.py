@@ -185,6 +185,16 @@ def measure_descriptor(config: RunConfig) -> tuple[str, dict[str, Any]]:
     return (str(config.components["descriptor"]), dict(config.descriptor))
 
 
+def _stored_settings(store: RunStore) -> dict[str, Any] | None:
+    """A stored run's configuration resolved as this release resolves it (an option a
+    plugin added since, with its default, is not a difference), or None when it no longer
+    resolves."""
+    try:
+        return resolve(None, file=store.meta("config")).to_dict()
+    except ConfigError:
+        return None
+
+
 def _one(path: Path, config: RunConfig, label: str, robustness_seed: int | None,
          measure: tuple[str, dict[str, Any]] | None, executor: str, workers: int | None,
          options: dict[str, Any], say: Callable[[str], None],
@@ -194,7 +204,7 @@ def _one(path: Path, config: RunConfig, label: str, robustness_seed: int | None,
     exists = (path / FILENAME).exists()
     if exists:
         with RunStore.open(path, mode="read") as store:
-            if store.meta("config") != config.to_dict():
+            if _stored_settings(store) != config.to_dict():
                 raise ConfigError(f"{path} holds a run of other settings than this study's "
                                   "(the study changed?); move it away to run it afresh")
             finished = store.meta_or("status", None) == "done"
