@@ -19,7 +19,7 @@ class TestConnectFourSamplingConformance(DomainConformance):
     plugins = "game-pettingzoo"
     options = {"env": "connect-four", "hidden": "8"}
     n_determinism = 16
-    n_fresh_process = 0
+    n_fresh_process = 2
 
 
 class TestSimplePushConformance(DomainConformance):

@@ -91,6 +91,7 @@ class MLP:
 
     _layers: tuple[tuple[int, int], ...] = attrs.field(init=False, eq=False, repr=False)
     _n_params: int = attrs.field(init=False, eq=False, repr=False)
+    _weight_mask: np.ndarray = attrs.field(init=False, eq=False, repr=False)
 
     def __attrs_post_init__(self) -> None:
         if self.n_in < 1 or self.n_out < 1:
@@ -103,6 +104,10 @@ class MLP:
         layers = tuple(zip(widths[:-1], widths[1:], strict=True))
         object.__setattr__(self, "_layers", layers)
         object.__setattr__(self, "_n_params", sum(i * o + o for i, o in layers))
+        mask = np.concatenate([part for i, o in layers
+                               for part in (np.ones(i * o, dtype=bool), np.zeros(o, dtype=bool))])
+        mask.flags.writeable = False  # shared by every genome of the architecture
+        object.__setattr__(self, "_weight_mask", mask)
 
     @property
     def layers(self) -> tuple[tuple[int, int], ...]:
@@ -116,11 +121,9 @@ class MLP:
 
     @property
     def weight_mask(self) -> np.ndarray:
-        """``(n_params,)`` bool: True for connection weights, False for biases."""
-        mask = []
-        for i, o in self._layers:
-            mask += [np.ones(i * o, dtype=bool), np.zeros(o, dtype=bool)]
-        return np.concatenate(mask)
+        """``(n_params,)`` bool, read-only: True for connection weights, False for biases
+        (made once per architecture: every sample, child and size reads it)."""
+        return self._weight_mask
 
     def init(self, rng: np.random.Generator) -> np.ndarray:
         """Random weights: ``W ~ N(0, 1 / fan_in)`` (variance-preserving), biases 0."""
