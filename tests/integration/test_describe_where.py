@@ -2,7 +2,10 @@
 process on the frames the workers send back, or on the workers, which then send back only
 behaviours. The run store is the same either way, for any executor and number of workers."""
 
+import logging
+import os
 import pickle
+import time
 
 import numpy as np
 import pytest
@@ -37,12 +40,34 @@ class MainOnly(ChunkSensitive):
     workers_ok = False
 
 
+class Logged(ChunkSensitive):
+    """ChunkSensitive, noting the Dask worker of each call (``main`` outside one) in the file
+    ``$GAME_TEST_DESCRIBE_LOG`` names."""
+
+    def describe(self, outcomes, frames):
+        """As ChunkSensitive, after a line in the log."""
+        if os.environ.get(LOG):
+            try:
+                from distributed import get_worker
+
+                name = get_worker().name
+            except (ImportError, ValueError):
+                name = "main"
+            with open(os.environ[LOG], "a") as log:
+                log.write(f"{name}\n")
+        return super().describe(outcomes, frames)
+
+
+LOG = "GAME_TEST_DESCRIBE_LOG"
+
+
 class TestDescriptors:
     @hookimpl
     def register_descriptors(register):
-        """The two test descriptors."""
+        """The test descriptors."""
         register("chunk-sensitive", ChunkSensitive)
         register("main-only", MainOnly)
+        register("logged", Logged)
 
 
 @pytest.fixture
@@ -165,10 +190,23 @@ def test_the_worker_copy_of_a_descriptor_is_pickled_as_its_recipe_not_its_instan
     assert made is not comps.descriptor and made.n_frames == 3 and made.dim == comps.descriptor.dim
 
 
-@pytest.mark.parametrize("where, resources, expected", [
-    ("workers", "GPU", {"resources": {"GPU": 1}}), ("workers", "", {}), ("main", "GPU", {}),
+GPU_WORKER = {"a": {"resources": {}}, "b": {"resources": {"GPU": 1}}}
+ONE_STAGE = [("_run_chunk", n, {}) for n in (2, 3, 3, 2)]
+TWO_STAGE = ([("_simulate_chunk", n, {"workers": ["a"], "allow_other_workers": True})
+              for n in (4, 4, 2)] + [("_describe_chunk", n, {"resources": {"GPU": 1}})
+                                     for n in (4, 4, 2)])
+
+
+@pytest.mark.parametrize("where, resources, workers, expected", [
+    ("workers", "GPU", GPU_WORKER, TWO_STAGE),
+    # every worker has the resource: the simulations go anywhere too
+    ("workers", "GPU", {"b": GPU_WORKER["b"], "c": GPU_WORKER["b"]},
+     [(f, n, {} if f == "_simulate_chunk" else k) for f, n, k in TWO_STAGE]),
+    ("workers", "", GPU_WORKER, [("_run_chunk", n, {}) for n in (4, 4, 2)]),
+    ("main", "GPU", GPU_WORKER, ONE_STAGE),
 ])
-def test_describing_dask_tasks_require_the_resource_asked_for(where, resources, expected):
+def test_describing_dask_tasks_require_the_resource_asked_for(where, resources, workers,
+                                                             expected):
     pytest.importorskip("distributed")
     from game.dask_executor import DaskExecutor
 
@@ -180,18 +218,134 @@ def test_describing_dask_tasks_require_the_resource_asked_for(where, resources, 
 
     class Client:  # what DaskExecutor.map asks of a distributed.Client
         def scheduler_info(self, n_workers):
-            return {"workers": {"a": {}, "b": {}}}
+            return {"workers": workers}
 
         def submit(self, fn, chunk, pure, **kwargs):
-            submitted.append((len(chunk), kwargs))
-            return job(chunk)
+            submitted.append((fn.__name__, len(chunk), kwargs))
+            # what the task computes; a second stage's argument is the first stage's result
+            return {"_run_chunk": job, "_simulate_chunk": job.simulate,
+                    "_describe_chunk": job.describe}[fn.__name__](chunk)
 
         def gather(self, futures):
             return futures
 
     executor = DaskExecutor.__new__(DaskExecutor)
-    executor.job, executor.client = job, Client()
+    executor.job, executor.client, executor.timeout = job, Client(), 1.0
+    executor._gather = executor.client.gather  # the futures are their results here
     outcomes = executor.map(_batch(comps, 10))
     assert len(outcomes) == 10
-    sizes = [4, 4, 2] if where == "workers" else [2, 3, 3, 2]
-    assert submitted == [(n, expected) for n in sizes]
+    assert submitted == expected
+    assert all((o.frames is None) == (where == "workers") for o in outcomes)
+
+
+def _cluster(**workers):
+    """A Dask cluster of worker processes named as given, each with the resources given."""
+    from distributed import Nanny, Scheduler, SpecCluster
+
+    return SpecCluster(
+        workers={name: {"cls": Nanny, "options": {"nthreads": 1, "resources": resources}}
+                 for name, resources in workers.items()},
+        scheduler={"cls": Scheduler, "options": {"dashboard_address": None,
+                                                 "host": "127.0.0.1"}},
+        silence_logs=logging.ERROR)
+
+
+@pytest.fixture(scope="module")
+def gpu_cluster(tmp_path_factory):
+    """A CPU worker and a "GPU" worker (a worker that declares the resource GPU=1); the test
+    descriptor notes where it ran in the file ``GAME_TEST_DESCRIBE_LOG`` names."""
+    pytest.importorskip("distributed")
+    log = tmp_path_factory.mktemp("describe-log") / "where.txt"
+    before = os.environ.get(LOG)
+    os.environ[LOG] = str(log)  # the workers inherit it
+    try:
+        with _cluster(cpu={}, gpu={"GPU": 1}) as cluster:
+            yield cluster, log
+    finally:
+        os.environ.pop(LOG) if before is None else os.environ.update({LOG: before})
+
+
+TWO_STAGE_RUN = {"n_gen": 2, "budget": 48, "batch_size": 16, "seed": 3, "describe_chunk": 4,
+                 "domain": {"frame_size": 16}, "components": {"descriptor": "logged"}}
+
+
+@pytest.mark.slow
+def test_with_describe_resources_only_the_resource_workers_describe_and_the_run_is_the_same(
+        tmp_path, load, gpu_cluster):
+    distributed = pytest.importorskip("distributed")
+    cluster, log = gpu_cluster
+    load("game-blotto")
+    runs = {}
+    for name, executor, settings, options in [
+            ("main", "serial", {"describe_where": "main"}, {}),
+            ("two-stage", "dask", {"describe_where": "workers", "describe_resources": "GPU"},
+             {"scheduler": cluster.scheduler_address})]:
+        log.write_text("")
+        config = resolve("blotto", overrides={**TWO_STAGE_RUN, **settings})
+        store = RunStore.create(tmp_path / name, {"config": config.to_dict()})
+        with distributed.Client(cluster.scheduler_address) as client, \
+                distributed.get_task_stream(client=client) as stream:
+            Game(config, store, executor=executor, executor_options=options).run()
+        runs[name] = content(store), log.read_text().split(), stream.data
+    (reference, main_calls, _), (result, calls, tasks) = runs["main"], runs["two-stage"]
+    assert set(main_calls) == {"main"} and len(main_calls) > 10
+    assert set(calls) == {"gpu"}  # the CPU worker never described
+    assert len(calls) >= len(main_calls)  # (tasks Dask ran twice note twice)
+    assert result == reference
+    names = {address: info["name"] for address, info in
+             cluster.scheduler_info["workers"].items()}
+    ran = {(task["key"].split("-")[0], names[task["worker"]]) for task in tasks}
+    # every chunk was described on the GPU worker; chunks were played on the CPU worker
+    assert ("_describe_chunk", "cpu") not in ran and ("_describe_chunk", "gpu") in ran
+    assert ("_simulate_chunk", "cpu") in ran and "_run_chunk" not in {k for k, _ in ran}
+
+    # the frames went from the CPU worker to the GPU worker, not through this process
+    comps = build(resolve("blotto", overrides={**TWO_STAGE_RUN, "describe_where": "workers",
+                                               "describe_resources": "GPU"}))
+    matchups = _batch(comps, 12)
+    with make_executor(comps, "dask", scheduler=cluster.scheduler_address) as executor:
+        outcomes = executor.map(matchups)
+    frames = [o.frames for o in make_executor(comps, "serial").job.simulate(matchups)]
+    assert all(o.valid and o.frames is None for o in outcomes)
+    expected = np.vstack([comps.descriptor.describe(outcomes[i:i + 4],
+                                                    np.stack(frames[i:i + 4]))
+                          for i in range(0, 12, 4)])
+    assert np.array_equal(np.stack([o.behaviour for o in outcomes]), expected)
+
+
+@pytest.mark.slow
+def test_a_resource_no_worker_declares_is_one_line_before_anything_runs(load, gpu_cluster):
+    cluster, _ = gpu_cluster
+    load("game-blotto")
+    comps = build(resolve("blotto", overrides={**TWO_STAGE_RUN, "describe_where": "workers",
+                                               "describe_resources": "TPU"}))
+    start = time.monotonic()
+    with pytest.raises(ConfigError, match=r"^no worker of the Dask scheduler at tcp://\S+ "
+                       r"declares resource 'TPU' \(describe_resources\) after 1 s; start one "
+                       r"with `dask worker \.\.\. --resources TPU=1`"):
+        make_executor(comps, "dask", scheduler=cluster.scheduler_address, timeout=1)
+    assert time.monotonic() - start < 20
+    with pytest.raises(ConfigError, match="^describe_resources is 'TPU', but the workers of a "
+                                          "new LocalCluster declare no resources; "):
+        make_executor(comps, "dask", 2)
+
+
+@pytest.mark.slow
+def test_a_run_whose_last_resource_worker_leaves_ends_in_one_line(load):
+    from game.errors import ExecutorLost
+
+    load("game-blotto")
+    comps = build(resolve("blotto", overrides={**TWO_STAGE_RUN, "describe_where": "workers",
+                                               "describe_resources": "GPU"}))
+    with _cluster(cpu={}, gpu={"GPU": 1}) as cluster, \
+            make_executor(comps, "dask", scheduler=cluster.scheduler_address,
+                          timeout=1) as executor:
+        assert len(executor.map(_batch(comps, 4))) == 4
+        cluster.scale(1)  # the GPU worker, the last of the spec, stops for good
+        executor.client.wait_for_workers(1, timeout=30)
+        while len(executor.client.scheduler_info(n_workers=-1)["workers"]) > 1:
+            time.sleep(0.05)
+        with pytest.raises(ExecutorLost, match="^no worker of the Dask scheduler at tcp://"
+                           r"\S+ with resource 'GPU' \(describe_resources\) has been left "
+                           "for 1 s, so the batch cannot be described; start one"):
+            executor.map(_batch(comps, 8))

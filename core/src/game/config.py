@@ -115,8 +115,10 @@ CORE_OPTIONS: dict[str, Option] = {
         "results do not depend on the number of workers")),
     "describe_resources": Option("", help=(
         "with `--executor dask` and the descriptor on the workers: a worker resource (e.g. "
-        "`GPU`) that every evaluation task requires, so tasks run only on workers started "
-        "with `dask worker --resources GPU=1`; empty: any worker")),
+        "`GPU`) that describing requires: each chunk of duels is played and rendered on a "
+        "worker without it and described on one started with `dask worker --resources "
+        "GPU=1` (the frames go from worker to worker, not through the main process); "
+        "empty: each chunk is one task on any worker")),
 }
 #: each core key's default (read from :data:`CORE_OPTIONS`)
 CORE_DEFAULTS: dict[str, Any] = {key: option.default for key, option in CORE_OPTIONS.items()}

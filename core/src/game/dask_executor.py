@@ -16,6 +16,18 @@ it too); the tasks carry only their matchups. A batch is cut into ``2 x workers`
 chunks, one Dask task each (per-duel tasks were 2x slower), and gathered in order, so the
 results are those of ``serial`` and ``process``.
 
+Two stages, for simulation workers and embedding (GPU) workers: with the descriptor on the
+workers and ``describe_resources`` set (``--set describe_resources=GPU``), each chunk is two
+tasks: the first plays and renders it on a worker that does not declare the resource (any
+worker, when every one does or none of those is left), the second describes it on a worker
+started with ``dask worker --resources GPU=1``, which alone loads the model. The frames go
+from the one worker to the other, never through the main process; the chunks are those of a
+one-stage run, so the results are the same. A resource that no worker declares is one
+``Error:`` line after ``timeout`` seconds, before anything is written (a ``LocalCluster``'s
+workers declare none: refused at once); a run whose last worker with the resource leaves ends
+with one line (:class:`game.errors.ExecutorLost`) once none has come back for ``timeout``
+seconds.
+
 Failures: a worker that dies mid-task costs only its tasks, which the scheduler runs again on
 another worker (Dask's own retry of tasks whose worker died); evaluation is deterministic, so
 the results do not change. A task that kills every worker it runs on (Dask's
@@ -38,6 +50,7 @@ import logging
 import re
 import signal
 import threading
+import time
 from collections.abc import Iterator, Sequence
 from concurrent.futures import CancelledError
 from pathlib import Path
@@ -63,10 +76,24 @@ def _install(job: EvaluationJob) -> None:
     _job = job
 
 
-def _run_chunk(matchups: Sequence[Matchup]) -> list[Outcome]:
+def _installed() -> EvaluationJob:
     if _job is None:
         raise RuntimeError("this Dask worker has no GAME evaluation job installed")
-    return _job(matchups)
+    return _job
+
+
+def _run_chunk(matchups: Sequence[Matchup]) -> list[Outcome]:
+    return _installed()(matchups)
+
+
+def _simulate_chunk(matchups: Sequence[Matchup]) -> list[Outcome]:
+    """The first stage of a two-stage batch: play and render (frames kept, for the second)."""
+    return _installed().simulate(matchups)
+
+
+def _describe_chunk(outcomes: Sequence[Outcome]) -> list[Outcome]:
+    """The second stage, on a worker with the resource: behaviours instead of frames."""
+    return _installed().describe(outcomes)
 
 
 @contextlib.contextmanager
@@ -179,7 +206,15 @@ class DaskExecutor:
         self._lost = False
         self.job = job
         self.client: Any = None
+        self.timeout = timeout
         address = None if scheduler is None else scheduler_address(scheduler)
+        if address is None and self.resource:
+            raise ConfigError(
+                f"describe_resources is {self.resource!r}, but the workers of a new "
+                "LocalCluster declare no resources; start a cluster whose embedding workers "
+                f"do (`dask worker ... --resources {self.resource}=1`) and give --scheduler, "
+                "or drop describe_resources"
+            )
         self.address = scheduler or "a new LocalCluster"
         if address is not None and address != scheduler:
             self.address = f"{address} ({scheduler})"
@@ -212,24 +247,93 @@ class DaskExecutor:
                 f"({type(exc).__name__}); start some with `dask worker ...`, or wait longer "
                 "with --scheduler-timeout"
             ) from None
+        if self.resource and not self._with_resource(wait=timeout):
+            self.close()
+            raise ConfigError(
+                f"no worker of the Dask scheduler at {self.address} declares resource "
+                f"{self.resource!r} (describe_resources) after {timeout:g} s; start one with "
+                f"`dask worker ... --resources {self.resource}=1`, or wait longer with "
+                "--scheduler-timeout"
+            )
+
+    @property
+    def resource(self) -> str:
+        """The worker resource that describing requires (``describe_resources`` with the
+        descriptor on the workers), or ``""``: then each chunk is one task on any worker."""
+        return self.job.resources if self.job.descriptor is not None else ""
+
+    def _workers_info(self) -> dict[str, Any]:
+        return dict(self.client.scheduler_info(n_workers=-1)["workers"])
+
+    def _with_resource(self, wait: float = 0.0) -> list[str]:
+        """The workers that declare :attr:`resource`, waiting up to ``wait`` s for one."""
+        deadline = time.monotonic() + wait
+        while True:
+            found = [address for address, info in self._workers_info().items()
+                     if (info.get("resources") or {}).get(self.resource, 0) >= 1]
+            if found or time.monotonic() >= deadline:
+                return found
+            time.sleep(0.1)
 
     @property
     def workers(self) -> int:
         """How many workers the cluster has now."""
-        return max(1, len(self.client.scheduler_info(n_workers=-1)["workers"]))
+        return max(1, len(self._workers_info()))
+
+    def _submit(self, chunks: Sequence[Sequence[Matchup]]) -> list[Any]:
+        """One task per chunk; with :attr:`resource`, two: the chunk is played and rendered on
+        a worker without the resource (on any worker when every one has it, or none without
+        it is left), and described on one with it. The frames go from worker to worker,
+        never through this process."""
+        if not self.resource:
+            return [self.client.submit(_run_chunk, chunk, pure=False) for chunk in chunks]
+        everyone = self._workers_info()
+        without = [address for address, info in everyone.items()
+                   if (info.get("resources") or {}).get(self.resource, 0) < 1]
+        # loose: a listed worker while one is alive, else any
+        where = ({"workers": without, "allow_other_workers": True}
+                 if without and len(without) < len(everyone) else {})
+        simulated = [self.client.submit(_simulate_chunk, chunk, pure=False, **where)
+                     for chunk in chunks]
+        return [self.client.submit(_describe_chunk, future, pure=False,
+                                   resources={self.resource: 1})
+                for future in simulated]
+
+    def _gather(self, futures: list[Any]) -> list[Any]:
+        """The futures' results; with :attr:`resource`, an :class:`ExecutorLost` when no
+        worker with it has been left for ``timeout`` seconds (its tasks could never run)."""
+        if not self.resource:
+            return self.client.gather(futures)
+        distributed = _import_distributed()
+        gone_since: float | None = None
+        while True:
+            try:
+                # wait() runs on the current client: a script's own client would not see these
+                # futures finish, and wait the whole second
+                with self.client.as_current():
+                    distributed.wait(futures, timeout=1.0)
+                return self.client.gather(futures)
+            except TimeoutError:  # not all done within the second: is a worker left?
+                pass
+            if self._with_resource():
+                gone_since = None
+            elif gone_since is None:
+                gone_since = time.monotonic()
+            elif time.monotonic() - gone_since > self.timeout:
+                raise ExecutorLost(
+                    f"no worker of the Dask scheduler at {self.address} with resource "
+                    f"{self.resource!r} (describe_resources) has been left for "
+                    f"{self.timeout:g} s, so the batch cannot be described; start one "
+                    f"(`dask worker ... --resources {self.resource}=1`)"
+                )
 
     def map(self, matchups: Sequence[Matchup]) -> list[Outcome]:
         """The outcomes of ``matchups`` in order."""
         if not matchups:
             return []
         chunks = split(list(matchups), 2 * self.workers, self.job.split_unit)
-        # a describing job's chunks go only to workers that declare its resource (a GPU)
-        needs = ({"resources": {self.job.resources: 1}}
-                 if self.job.descriptor is not None and self.job.resources else {})
         try:
-            futures = [self.client.submit(_run_chunk, chunk, pure=False, **needs)
-                       for chunk in chunks]
-            results = self.client.gather(futures)
+            results = self._gather(self._submit(chunks))
         except GameError:
             raise  # the job's own one-line errors (EvaluatorError), raised on a worker
         except Exception as exc:  # noqa: BLE001 - turned into one line below

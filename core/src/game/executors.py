@@ -187,8 +187,9 @@ class EvaluationJob:
     ``describe_chunk`` duels counted from the start of the matchups the job gets (the
     executor cuts batches at multiples of it, :attr:`split_unit`). The main process checks
     them as it checks its own (:meth:`game.evaluation.Context.play`). ``resources``: the Dask
-    worker resource (``GPU``) that chunks of a describing job require (core key
-    ``describe_resources``; ``""`` none).
+    worker resource (``GPU``) that describing requires (core key ``describe_resources``;
+    ``""`` none): the Dask executor then runs :meth:`simulate` and :meth:`describe` of a chunk
+    as two tasks, on different workers.
     """
 
     evaluator: Evaluator
@@ -225,7 +226,13 @@ class EvaluationJob:
     def __call__(self, matchups: Sequence[Matchup]) -> list[Outcome]:
         """Outcomes of ``matchups`` in order (a non-finite fitness made invalid, see
         :func:`screened`), with frames attached to the valid ones, or, with a descriptor,
-        their behaviours instead."""
+        their behaviours instead: :meth:`describe` of :meth:`simulate`."""
+        return self.describe(self.simulate(matchups))
+
+    def simulate(self, matchups: Sequence[Matchup]) -> list[Outcome]:
+        """The first stage: ``matchups`` played, checked and screened, and the valid ones
+        rendered (their frames attached), in order. A two-stage executor (Dask with
+        ``describe_resources``) runs it on one worker and :meth:`describe` on another."""
         matchups = list(matchups)
         with _guard_exit():
             outcomes = self._evaluate(matchups)
@@ -233,9 +240,17 @@ class EvaluationJob:
             outcomes = [screened(o) for o in outcomes]
             if self.timesteps and self.renderer is not None:
                 outcomes = [self._render(o) if o.valid else o for o in outcomes]
-            if self.descriptor is not None:
-                outcomes = self._describe(outcomes)
         return outcomes
+
+    def describe(self, outcomes: Sequence[Outcome]) -> list[Outcome]:
+        """The second stage: the outcomes :meth:`simulate` made for one chunk, each valid one
+        with its behaviour instead of its frames (unchanged when the job does not
+        describe)."""
+        outcomes = list(outcomes)
+        if self.descriptor is None:
+            return outcomes
+        with _guard_exit():
+            return self._describe(outcomes)
 
     def _describe(self, outcomes: list[Outcome]) -> list[Outcome]:
         assert self.descriptor is not None  # only called with a descriptor (see __call__)
