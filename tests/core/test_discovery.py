@@ -7,6 +7,8 @@ import math
 import tomllib
 from pathlib import Path
 
+import re
+
 import pytest
 from click.testing import CliRunner
 from game import Option, hookimpl, plugins
@@ -306,6 +308,29 @@ def test_dry_run_comments_say_where_and_how_much_memory(monkeypatch, tmp_path):
         "36.3 KiB, tasks 15.6 KiB), of this machine's ")
     assert comments[4] == "# `game run --config FILE` with this file makes the same run"
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_memory_estimate_holds_no_frames_when_the_workers_describe(monkeypatch, tmp_path):
+    frames = {"components": {"descriptor": "pixels"}, "descriptor": {"frames": 2},
+              "domain": {"frame_size": 16}, "batch_size": 16}
+    parts = {where: estimate_memory(config, build(config)) for where in ("main", "workers")
+             for config in [resolve("blotto", overrides={**frames, "describe_where": where})]}
+    # hand-checked: a batch of 16 outcomes held 2 frames of 16 x 16 x 3 bytes each, 5 times
+    # over (uint8, the float32 copy), in the main process; with workers none
+    assert parts["main"]["batch"] - parts["workers"]["batch"] == 16 * 5 * 2 * 16 * 16 * 3
+    # auto: the executor decides, and --dry-run knows it (one worker: main; two: workers)
+    monkeypatch.chdir(tmp_path)
+    sets = [x for key in ("components.descriptor=pixels", "descriptor.frames=2",
+                          "domain.frame_size=16", "describe_where=auto") for x in ("--set", key)]
+    printed = {}
+    for workers in ("1", "2"):
+        dry = invoke("run", *SMALL, *sets, "--executor", "process", "--workers", workers,
+                     "--dry-run")
+        printed[workers] = [line for line in dry.output.splitlines() if "# memory" in line][0]
+    # 16 x (2048 + 8 x 15 features + 4 x 1536 behaviour + 400 trajectory) = 139392 B, plus
+    # 16 x 7680 B of frames with one worker: 262272 B
+    assert re.search(r"batch [\d.]+ KiB", printed["1"]).group() == "batch 256.1 KiB"
+    assert re.search(r"batch [\d.]+ KiB", printed["2"]).group() == "batch 136.1 KiB"
 
 
 @pytest.mark.parametrize("args", [

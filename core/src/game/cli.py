@@ -193,7 +193,8 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
             return
         out = str(started.directory)
         if dry_run:  # checked as the run would be: print what it would store, write nothing
-            _dry_run(config, comps, out, executor, getattr(engine, "workers", workers))
+            _dry_run(config, comps, out, executor, getattr(engine, "workers", workers),
+                     getattr(getattr(engine, "job", None), "descriptor", None) is not None)
             engine.close()
             for sink in sinks:
                 sink.logger.close()
@@ -253,12 +254,14 @@ def run(plugin, descriptor, search_space, variation, renderer, presets, config_f
     click.echo(f"run complete: {directory}")
 
 
-def _dry_run(config: RunConfig, comps: Any, out: str, executor: str, workers: Any) -> None:
+def _dry_run(config: RunConfig, comps: Any, out: str, executor: str, workers: Any,
+             on_workers: bool) -> None:
     """Print what ``game run --dry-run`` shows: the configuration a run would store, as the
-    TOML file ``--config`` reads, after comments with the memory estimate."""
+    TOML file ``--config`` reads, after comments with the memory estimate (the main
+    process's: without frames when the descriptor runs on the workers, ``on_workers``)."""
     if (Path(out) / FILENAME).exists():  # the one refusal of RunStore.create not met yet
         raise StoreError(f"{out} already holds a run; use --resume {out} or another --out")
-    parts = estimate_memory(config, comps)
+    parts = estimate_memory(config, comps, on_workers)
     each = ", ".join(f"{name} {_size(size)}" for name, size in
                      sorted(parts.items(), key=lambda kv: -kv[1]))
     available = physical_memory()

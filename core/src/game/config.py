@@ -510,15 +510,19 @@ def physical_memory() -> int | None:
         return None
 
 
-def estimate_memory(config: RunConfig, comps: Components) -> dict[str, int]:
-    """About how many bytes the big things of a run hold at once, by what holds them.
+def estimate_memory(config: RunConfig, comps: Components,
+                    on_workers: bool | None = None) -> dict[str, int]:
+    """About how many bytes the big things of a run hold at once in the main process, by what
+    holds them.
 
     ``archive``: the multi-task archive of a generation, and its checkpoint copy (elites'
     behaviours, the growing archive's centroids, unit centroids, pool and ``n_task x n_cell^2``
     distance matrices, the CVT archive's K-means sample); ``tasks``: the K-means that picks the
     next tasks (float64 behaviours); ``batch``: one batch of outcomes with their features,
     trajectories (``Evaluator.outcome_bytes``) and frames (uint8, and a float32 copy for the
-    descriptor); ``tournament``: the previous tournament's duels, read whole for the bootstrap.
+    descriptor; not when the descriptor runs on the workers, ``on_workers``: by default
+    when ``describe_where`` is ``workers``, since ``auto`` depends on the executor);
+    ``tournament``: the previous tournament's duels, read whole for the bootstrap.
     """
     t, n, d = config.n_task, config.n_cell, int(comps.descriptor.dim)
     elites = t * n * (4 * d + 32)
@@ -532,7 +536,9 @@ def estimate_memory(config: RunConfig, comps: Components) -> dict[str, int]:
     features = sum(int(v) for v in dict(comps.evaluator.features).values())
     batch = min(config.batch_size, max(config.budget, t * t))
     per_outcome = 2048 + 8 * features + 4 * d + int(getattr(comps.evaluator, "outcome_bytes", 0))
-    if comps.timesteps and comps.renderer is not None:
+    if on_workers is None:
+        on_workers = config.core.get("describe_where") == "workers"
+    if comps.timesteps and comps.renderer is not None and not on_workers:
         h, w, c = (int(x) for x in comps.renderer.frame_shape)
         per_outcome += 5 * len(comps.timesteps) * h * w * c
     stored = sum(min(int(v), MAX_STORED_FEATURE) for v in dict(comps.evaluator.features).values())
