@@ -15,6 +15,13 @@ outcomes the executor returned, over the duels. The last table lists the pickled
 outcome's fields as the workers return it. Targets (2 cores): with ``workers``, 2 workers
 >= 1.8x one; bytes per duel drop >= 100x from ``main`` to ``workers``.
 
+With ``--executor dask`` one more configuration runs, ``two-stage``: a cluster of one
+simulation worker and one embedding worker (it declares the resource ``GPU=1``; on a machine
+without one it embeds on the CPU), ``describe_resources=GPU``: each chunk is played and
+rendered on the first, its frames go to the second, which embeds them and sends back the
+behaviours. Its duels/s shows the cost of sending frames between workers; its bytes per duel
+and main-process RSS, that no frame reaches the main process.
+
 ``--device cuda`` embeds on the GPU (``descriptor.device``); where torch sees no CUDA device
 the benchmark says so and prints no figure.
 
@@ -45,16 +52,35 @@ from game.evaluation import Context, Reporter, describe_on_workers, make_executo
 from game.model import RED, Outcome  # noqa: E402
 
 WHERE = ("main", "workers")
+TWO_STAGE = "two-stage"
 WORKERS = (1, 2)
 SPEEDUP_TARGET = 1.8
 BYTES_TARGET = 100.0
 
 
 def configuration(where: str, chunk: int, device: str):
-    """The run's config: wrestling, ``efficientnet-lite0`` on ``device``, ``where``."""
+    """The run's config: wrestling, ``efficientnet-lite0`` on ``device``, ``where`` (or
+    ``two-stage``: on the workers, described where the resource ``GPU`` is)."""
+    resources = {"describe_resources": "GPU"} if where == TWO_STAGE else {}
     return resolve("wrestling", overrides={
-        "components": {"descriptor": "efficientnet-lite0"}, "describe_where": where,
-        "describe_chunk": chunk, "descriptor": {"device": device}})
+        "components": {"descriptor": "efficientnet-lite0"},
+        "describe_where": "workers" if where == TWO_STAGE else where,
+        "describe_chunk": chunk, "descriptor": {"device": device}, **resources})
+
+
+def two_stage_cluster():
+    """A Dask cluster of one simulation worker and one embedding worker (``GPU=1``)."""
+    import logging
+
+    from distributed import Nanny, Scheduler, SpecCluster
+
+    def worker(**resources):
+        return {"cls": Nanny, "options": {"nthreads": 1, "resources": resources}}
+
+    return SpecCluster(workers={"simulate": worker(), "embed": worker(GPU=1)},
+                       scheduler={"cls": Scheduler, "options": {"dashboard_address": None,
+                                                                "host": "127.0.0.1"}},
+                       silence_logs=logging.ERROR)
 
 
 def genomes(comps, n: int, seed: int) -> tuple[list, list]:
@@ -96,12 +122,14 @@ def child(args: argparse.Namespace) -> None:
     """One configuration, in this (fresh) process: print its figures as one JSON line."""
     config = configuration(args.where, args.chunk, args.device)
     comps = build(config)
-    on_workers = describe_on_workers(comps, args.executor, args.workers)
-    assert on_workers == (args.where == "workers"), "describe_where was not honoured"
+    cluster = two_stage_cluster() if args.where == TWO_STAGE else None
+    options = {"scheduler": cluster.scheduler_address} if cluster is not None else {}
+    on_workers = describe_on_workers(comps, args.executor, args.workers, bool(options))
+    assert on_workers == (args.where != "main"), "describe_where was not honoured"
     warm = genomes(comps, 2 * args.workers * args.chunk, seed=1)
     batches = [genomes(comps, args.duels, seed=2 + b) for b in range(args.batches)]
     rates = []
-    with make_executor(comps, args.executor, args.workers) as executor:
+    with make_executor(comps, args.executor, args.workers, **options) as executor:
         recorded = Recorded(executor)
         # a run's evaluation step: play on the executor, describe where it is set, check
         ctx = Context(config, comps, None, recorded, Reporter())  # type: ignore[arg-type]
@@ -114,6 +142,8 @@ def child(args: argparse.Namespace) -> None:
             _, valid_mask, behaviours = ctx.play(RED, reds, blues, {})
             rates.append(len(reds) / (time.perf_counter() - t0))
             assert behaviours.shape == (valid_mask.sum(), comps.descriptor.dim)
+    if cluster is not None:
+        cluster.close()
     outcomes = recorded.last
     valid = [o for o in outcomes if o.valid]
     duels = args.duels * args.batches
@@ -152,7 +182,8 @@ def main() -> None:
     parser.add_argument("--device", default="cpu", help="descriptor.device: auto, cpu, cuda")
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--workers", type=int, default=1, help=argparse.SUPPRESS)
-    parser.add_argument("--where", default="main", choices=WHERE, help=argparse.SUPPRESS)
+    parser.add_argument("--where", default="main", choices=(*WHERE, TWO_STAGE),
+                        help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
         child(args)
@@ -166,6 +197,8 @@ def main() -> None:
             return
     t_start = time.perf_counter()
     results = {(w, where): run_child(args, w, where) for w in WORKERS for where in WHERE}
+    if args.executor == "dask":  # 1 simulation + 1 embedding worker
+        results[2, TWO_STAGE] = run_child(args, 2, TWO_STAGE)
     print(f"wrestling duels described by efficientnet-lite0 (5 frames of 224x224, "
           f"device {args.device}), executor {args.executor}, describe_chunk {args.chunk}; "
           f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the end")
@@ -176,6 +209,7 @@ def main() -> None:
           f"{'kB/duel':>8} {'main peak RSS MB':>16} {'valid':>6}")
     for (w, where), r in results.items():
         batches = " ".join(f"{x:.2f}" for x in r["rates"])
+        w = "1+1" if where == TWO_STAGE else w
         print(f"{w:>7} {where:>14} {r['rate']:>8.2f} {batches:>18} {r['bytes'] / 1e3:>8.1f} "
               f"{r['rss_mb']:>16.0f} {r['valid']:>3}/{r['n']}")
     one = results[1, "workers"]
@@ -192,6 +226,11 @@ def main() -> None:
     drop = results[2, "main"]["bytes"] / results[2, "workers"]["bytes"]
     print(f"bytes per duel, main / workers (2 workers) = {drop:.1f}x (target >= "
           f"{BYTES_TARGET:.0f}x): {'met' if drop >= BYTES_TARGET else 'NOT met'}")
+    if (2, TWO_STAGE) in results:
+        two, one = results[2, TWO_STAGE], results[2, "workers"]
+        print(f"two-stage (1 simulation + 1 embedding worker) / 2 workers = "
+              f"{two['rate'] / one['rate']:.2f}x duels/s; bytes per duel back "
+              f"{two['bytes'] / 1e3:.1f} kB (main: {results[2, 'main']['bytes'] / 1e3:.1f} kB)")
     print("one valid outcome as the workers return it (describe_where=workers), pickled bytes:")
     for name, size in results[2, "workers"]["fields"].items():
         print(f"  {name:<40} {size:>8}")
