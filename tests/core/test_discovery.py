@@ -4,10 +4,9 @@ unknown name that a first-party distribution provides says what to install."""
 
 import json
 import math
+import re
 import tomllib
 from pathlib import Path
-
-import re
 
 import pytest
 from click.testing import CliRunner
