@@ -5,6 +5,7 @@ behaviours. The run store is the same either way, for any executor and number of
 import logging
 import os
 import pickle
+import re
 import time
 
 import numpy as np
@@ -177,7 +178,7 @@ def test_auto_describes_on_the_workers_when_there_are_several(game_plugins, wher
 
 
 def test_the_worker_copy_of_a_descriptor_is_pickled_as_its_recipe_not_its_instance(
-        game_plugins):
+        game_plugins, caplog):
     game_plugins("game-blotto")
     comps = build(resolve("blotto", overrides={"describe_where": "workers",
                                                "descriptor": {"frames": 3},
@@ -186,8 +187,14 @@ def test_the_worker_copy_of_a_descriptor_is_pickled_as_its_recipe_not_its_instan
     assert job.descriptor.get(job.evaluator, job.renderer) is comps.descriptor
     copy = pickle.loads(pickle.dumps(job.descriptor))
     assert copy._built is None
-    made = copy.get(job.evaluator, job.renderer)
+    with caplog.at_level(logging.WARNING, logger="game.workers"):
+        made = copy.get(job.evaluator, job.renderer)
+        assert copy.get(job.evaluator, job.renderer) is made  # made once
     assert made is not comps.descriptor and made.n_frames == 3 and made.dim == comps.descriptor.dim
+    # the worker said once how long it took to make it (a VEM's model load)
+    assert len(caplog.messages) == 1
+    assert re.fullmatch(r"game: worker process \d+ made descriptor 'pixels' in \d+\.\d s "
+                        r"\(once per worker: a VEM loads its model then\)", caplog.messages[0])
 
 
 GPU_WORKER = {"a": {"resources": {}}, "b": {"resources": {"GPU": 1}}}

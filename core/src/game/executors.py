@@ -38,6 +38,7 @@ watches its parent.
 from __future__ import annotations
 
 import contextlib
+import logging
 import multiprocessing
 import numbers
 import os
@@ -58,6 +59,9 @@ from threadpoolctl import threadpool_limits
 from .components import Evaluator, Renderer, describe_valid
 from .errors import EvaluatorError, ExecutorLost, GameError, one_line
 from .model import MAX_STORED_FEATURE, Matchup, Outcome
+
+#: where a worker says how long it took to make its descriptor (once per process)
+worker_log = logging.getLogger("game.workers")
 
 THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS")
 
@@ -160,12 +164,19 @@ class WorkerDescriptor:
         self.__dict__.update(state)
 
     def get(self, evaluator: Evaluator, renderer: Renderer | None) -> Any:
-        """The descriptor, made and bound here on first use (see the class docstring)."""
+        """The descriptor, made and bound here on first use (see the class docstring); a
+        worker says once, on its stderr (logger ``game.workers``), how long that took (a
+        VEM's model load)."""
         if self._built is None:
+            start = time.perf_counter()
             descriptor = self.factory(**self.options)
             descriptor.bind(evaluator, renderer)
             limit_threads()
             self._built = descriptor
+            worker_log.warning("game: worker process %d made descriptor %r in %.1f s (once "
+                               "per worker: a VEM loads its model then)", os.getpid(),
+                               self.name or type(descriptor).__name__,
+                               time.perf_counter() - start)
         return self._built
 
 
