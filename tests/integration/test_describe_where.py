@@ -6,6 +6,7 @@ import logging
 import os
 import pickle
 import re
+import signal
 import time
 
 import numpy as np
@@ -62,6 +63,20 @@ class Logged(ChunkSensitive):
 LOG = "GAME_TEST_DESCRIBE_LOG"
 
 
+class KillsItsWorker(ChunkSensitive):
+    """Ends the Dask worker process that describes (SIGKILL); elsewhere ChunkSensitive."""
+
+    def describe(self, outcomes, frames):
+        """Kill this worker, outside one as ChunkSensitive."""
+        from distributed import get_worker
+
+        try:
+            get_worker()
+        except ValueError:  # not in a worker: never the test process
+            return super().describe(outcomes, frames)
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
 class TestDescriptors:
     @hookimpl
     def register_descriptors(register):
@@ -69,6 +84,7 @@ class TestDescriptors:
         register("chunk-sensitive", ChunkSensitive)
         register("main-only", MainOnly)
         register("logged", Logged)
+        register("kills-its-worker", KillsItsWorker)
 
 
 @pytest.fixture
@@ -356,3 +372,21 @@ def test_a_run_whose_last_resource_worker_leaves_ends_in_one_line(load):
                            r"\S+ with resource 'GPU' \(describe_resources\) has been left "
                            "for 1 s, so the batch cannot be described; start one"):
             executor.map(_batch(comps, 8))
+
+
+@pytest.mark.slow
+def test_a_descriptor_that_kills_its_worker_is_named_in_one_line(load):
+    from game.errors import ExecutorLost
+
+    load("game-blotto")
+    comps = build(resolve("blotto", overrides={
+        **TWO_STAGE_RUN, "describe_where": "workers", "describe_resources": "GPU",
+        "components": {"descriptor": "kills-its-worker"}}))
+    with _cluster(cpu={}, gpu={"GPU": 1}) as cluster, \
+            make_executor(comps, "dask", scheduler=cluster.scheduler_address) as executor, \
+            pytest.raises(ExecutorLost) as info:
+        executor.map(_batch(comps, 4))
+    assert str(info.value) == (
+        "a batch of descriptor 'kills-its-worker' (game-describe-tests) (describing) killed "
+        "every Dask worker that ran it (a crash in native code, out of memory, or the "
+        "process ended)")

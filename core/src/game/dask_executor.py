@@ -339,6 +339,9 @@ class DaskExecutor:
         except Exception as exc:  # noqa: BLE001 - turned into one line below
             who = self.job.evaluator_label
             if type(exc).__name__ == "KilledWorker":
+                task = str(getattr(exc, "task", ""))
+                if task.startswith(_describe_chunk.__name__):  # the second stage's
+                    who = f"{self.job.descriptor_label} (describing)"
                 raise ExecutorLost(
                     f"a batch of {who} killed every Dask worker that ran it (a crash in native "
                     "code, out of memory, or the process ended)"
