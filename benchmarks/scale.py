@@ -73,13 +73,14 @@ def two_stage_cluster():
     import logging
 
     from distributed import Nanny, Scheduler, SpecCluster
+    from game.dask_executor import QUIET_SCHEDULER
 
     def worker(**resources):
         return {"cls": Nanny, "options": {"nthreads": 1, "resources": resources}}
 
     return SpecCluster(workers={"simulate": worker(), "embed": worker(GPU=1)},
-                       scheduler={"cls": Scheduler, "options": {"dashboard_address": None,
-                                                                "host": "127.0.0.1"}},
+                       scheduler={"cls": Scheduler,
+                                  "options": {**QUIET_SCHEDULER, "host": "127.0.0.1"}},
                        silence_logs=logging.ERROR)
 
 

@@ -17,6 +17,7 @@ distributed = pytest.importorskip("distributed")
 
 from game.coevolution import Game  # noqa: E402
 from game.config import resolve  # noqa: E402
+from game.dask_executor import QUIET_SCHEDULER  # noqa: E402
 from game.store import RunStore  # noqa: E402
 from game.testing import run_content as content  # noqa: E402
 
@@ -35,6 +36,7 @@ def play(tmp_path, name, executor, settings=SETTINGS, **options):
 def cluster():
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   host="127.0.0.1", dashboard_address=None,
+                                  scheduler_kwargs=QUIET_SCHEDULER,
                                   silence_logs=40) as c:
         yield c
 
@@ -270,3 +272,32 @@ def test_a_batch_that_kills_every_worker_is_one_line_naming_the_plugin():
         ex.map([Matchup(np.full(5, 0.2), np.full(5, 0.2), 0)])
     assert str(info.value).startswith("a batch of evaluator _KillsItsWorker killed every Dask "
                                       "worker that ran it")
+
+
+@pytest.mark.slow
+def test_a_close_that_races_a_restarting_worker_still_stops_the_scheduler(monkeypatch):
+    """Dask's close of a LocalCluster whose nanny is restarting a killed worker fails with
+    "can only join a started process" and leaves the scheduler up (it held port 8787 for the
+    rest of a test session); the executor closes it again."""
+    import distributed.nanny
+    from distributed.core import Status
+    from game.dask_executor import DaskExecutor
+    from game.executors import EvaluationJob
+    from game_blotto import Duel
+
+    kill, calls = distributed.nanny.Nanny.kill, []
+
+    async def races(self, *args, **kwargs):
+        calls.append(self)
+        if len(calls) == 1:
+            raise AssertionError("can only join a started process")
+        return await kill(self, *args, **kwargs)
+
+    monkeypatch.setattr(distributed.nanny.Nanny, "kill", races)
+    executor = DaskExecutor(EvaluationJob(Duel()), workers=2)
+    cluster, scheduler = executor._cluster, executor._cluster.scheduler
+    start = time.monotonic()
+    executor.close()
+    assert calls, "the race was not staged"
+    assert cluster.status == Status.closed and scheduler.status == Status.closed
+    assert time.monotonic() - start < 8

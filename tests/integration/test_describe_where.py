@@ -264,12 +264,12 @@ def test_describing_dask_tasks_require_the_resource_asked_for(where, resources, 
 def _cluster(**workers):
     """A Dask cluster of worker processes named as given, each with the resources given."""
     from distributed import Nanny, Scheduler, SpecCluster
+    from game.dask_executor import QUIET_SCHEDULER
 
     return SpecCluster(
         workers={name: {"cls": Nanny, "options": {"nthreads": 1, "resources": resources}}
                  for name, resources in workers.items()},
-        scheduler={"cls": Scheduler, "options": {"dashboard_address": None,
-                                                 "host": "127.0.0.1"}},
+        scheduler={"cls": Scheduler, "options": {**QUIET_SCHEDULER, "host": "127.0.0.1"}},
         silence_logs=logging.ERROR)
 
 

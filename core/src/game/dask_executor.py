@@ -61,6 +61,9 @@ from .executors import EvaluationJob, _quote, available_cpus, limit_threads, spl
 from .model import Matchup, Outcome
 
 PLUGIN_NAME = "game-evaluation-job"
+#: a scheduler without a dashboard whose HTTP server (it always starts one) takes a free
+#: loopback port: by default it takes 8787, and a second run at once warned on stderr
+QUIET_SCHEDULER = {"dashboard": False, "dashboard_address": "127.0.0.1:0"}
 
 try:  # the worker plugin's base; the module must import without Dask for a clear error
     from distributed import WorkerPlugin as _PluginBase
@@ -224,7 +227,7 @@ class DaskExecutor:
                     self._cluster = distributed.LocalCluster(
                         n_workers=max(1, workers or available_cpus()), threads_per_worker=1,
                         processes=True, host="127.0.0.1", dashboard_address=None,
-                        silence_logs=logging.ERROR,
+                        scheduler_kwargs=QUIET_SCHEDULER, silence_logs=logging.ERROR,
                     )
                 self.client = distributed.Client(self._cluster, timeout=timeout)
             else:
@@ -377,8 +380,20 @@ class DaskExecutor:
         except Exception:  # noqa: BLE001 - closing a client whose scheduler is gone
             pass
         if self._cluster is not None:
-            self._cluster.close(timeout=10)
-            self._cluster = None
+            cluster, self._cluster = self._cluster, None
+            for _attempt in range(3):
+                try:
+                    cluster.close(timeout=10)
+                    break
+                except Exception:  # noqa: BLE001 - Dask's close races a nanny that is
+                    # restarting a killed worker ("can only join a started process"), and
+                    # leaves the cluster "closing" with its scheduler up; marked failed, a
+                    # second close goes through its steps again, the restart done
+                    time.sleep(0.5)
+                    with contextlib.suppress(Exception):
+                        from distributed.core import Status
+
+                        cluster.status = Status.failed
 
     def __enter__(self) -> DaskExecutor:
         return self
