@@ -268,12 +268,16 @@ class DaskExecutor:
     def _workers_info(self) -> dict[str, Any]:
         return dict(self.client.scheduler_info(n_workers=-1)["workers"])
 
+    def _declares(self, info: dict[str, Any]) -> bool:
+        """Whether a worker (its scheduler info) declares :attr:`resource`."""
+        return (info.get("resources") or {}).get(self.resource, 0) >= 1
+
     def _with_resource(self, wait: float = 0.0) -> list[str]:
         """The workers that declare :attr:`resource`, waiting up to ``wait`` s for one."""
         deadline = time.monotonic() + wait
         while True:
             found = [address for address, info in self._workers_info().items()
-                     if (info.get("resources") or {}).get(self.resource, 0) >= 1]
+                     if self._declares(info)]
             if found or time.monotonic() >= deadline:
                 return found
             time.sleep(0.1)
@@ -291,8 +295,7 @@ class DaskExecutor:
         if not self.resource:
             return [self.client.submit(_run_chunk, chunk, pure=False) for chunk in chunks]
         everyone = self._workers_info()
-        without = [address for address, info in everyone.items()
-                   if (info.get("resources") or {}).get(self.resource, 0) < 1]
+        without = [address for address, info in everyone.items() if not self._declares(info)]
         # loose: a listed worker while one is alive, else any
         where = ({"workers": without, "allow_other_workers": True}
                  if without and len(without) < len(everyone) else {})
