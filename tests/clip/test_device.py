@@ -69,11 +69,8 @@ def _frames(batch, n_frames, seed=0):
 
 def test_auto_without_cuda_runs_on_the_cpu_and_says_so_in_one_line_once_per_process(
         tiny_clip, tmp_path):
-    import torch
     from game_clip.runtime import AUTO_CPU_LINE
 
-    if torch.cuda.is_available():
-        pytest.skip("this machine has CUDA: auto picks it")
     code = (
         "from game.config import build, resolve\n"
         "for name, options in [('clip', {'model': MODEL}), ('clip', {'model': MODEL}),"
@@ -84,6 +81,7 @@ def test_auto_without_cuda_runs_on_the_cpu_and_says_so_in_one_line_once_per_proc
     ).replace("MODEL", repr(str(tiny_clip)))
     env = {k: v for k, v in os.environ.items() if k not in HF_VARS}
     env["GAME_LOAD_PLUGINS"] = "game-blotto,game-clip"
+    env["CUDA_VISIBLE_DEVICES"] = ""  # no CUDA device, on a GPU machine too
     result = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                             text=True, timeout=600)
     assert result.returncode == 0, result.stderr
@@ -133,14 +131,11 @@ def test_a_cuda_torch_that_sees_no_gpu_says_so(runtime, no_cuda, monkeypatch):
 
 def test_cuda_without_cuda_stops_game_run_before_anything_is_written(tiny_clip, tmp_path,
                                                                     run_game):
-    import torch
-
-    if torch.cuda.is_available():
-        pytest.skip("this machine has CUDA")
     out = tmp_path / "run"
     result = run_game("run", "--plugin", "blotto", "--descriptor", "clip", "--executor",
                       "serial", "--quiet", "--set", f"descriptor.model={tiny_clip}",
-                      "--set", "descriptor.device=cuda", "--out", out)
+                      "--set", "descriptor.device=cuda", "--out", out,
+                      env={"CUDA_VISIBLE_DEVICES": ""})  # no CUDA device, on a GPU too
     assert result.returncode == 2
     (line,) = result.stderr.strip().splitlines()
     assert line.startswith("Error: descriptor 'clip': descriptor.device=cuda but torch ")
