@@ -1,5 +1,6 @@
 """Analysis: Elo on known answers, the measures on hand-made cases, and the commands on runs."""
 
+import contextlib
 import json
 
 import numpy as np
@@ -414,28 +415,35 @@ def test_compare_bins_a_raw_2d_descriptor_per_side(tmp_path):
             assert 0 < coverage <= 1
 
 
-def _analysed_with_evaluator(tmp_path, evaluator):
-    """The analysis of a small blotto run whose tournament is played again by ``evaluator``
-    (registered as ``acting`` for the run's config)."""
+@contextlib.contextmanager
+def _run_with_evaluator(tmp_path, evaluator, n_gen=2):
+    """A small blotto run whose config names ``evaluator`` (registered as ``swapped`` while
+    the block runs) in place of blotto's."""
 
     class P:
         @hookimpl
         def register_evaluators(register):
-            register("acting", evaluator,
+            register("swapped", evaluator,
                      options={"fields": 5, "steps": 10, "noise": 0.2, "work_ms": 0.0})
 
-    plugins.register_plugin(P, "acting-plugin")
+    plugins.register_plugin(P, "swapped-plugin")
     try:
-        store = make_run(tmp_path, n_gen=2)
+        store = make_run(tmp_path, n_gen=n_gen)
+        config = store.meta("config")
         store.conn.execute("UPDATE meta SET value = ? WHERE key = 'config'", (json.dumps({
-            **store.meta("config"), "components": {**store.meta("config")["components"],
-                                                   "evaluator": "acting"}}),))
+            **config, "components": {**config["components"], "evaluator": "swapped"}}),))
         store.conn.commit()
+        yield store
+    finally:
+        plugins.unregister_plugin("swapped-plugin")
+
+
+def _analysed_with_evaluator(tmp_path, evaluator):
+    """The analysis of a small blotto run whose tournament is played again by ``evaluator``."""
+    with _run_with_evaluator(tmp_path, evaluator) as store:
         store.conn.execute("DELETE FROM tournament")  # force the analysis to play the duels
         store.conn.commit()
         return analyze(store)
-    finally:
-        plugins.unregister_plugin("acting-plugin")
 
 
 def test_a_domain_measures_the_best_pair_of_each_generation(tmp_path):
@@ -449,19 +457,7 @@ def test_a_domain_measures_the_best_pair_of_each_generation(tmp_path):
         def measure_pair(self, red, blue):
             return {"red_first_field": float(red[0]), "blue_first_field": float(blue[0])}
 
-    class P:
-        @hookimpl
-        def register_evaluators(register):
-            register("measuring", Measuring,
-                     options={"fields": 5, "steps": 10, "noise": 0.2, "work_ms": 0.0})
-
-    plugins.register_plugin(P, "measuring-plugin")
-    try:
-        store = make_run(tmp_path, n_gen=3)
-        config = store.meta("config")
-        store.conn.execute("UPDATE meta SET value = ? WHERE key = 'config'", (json.dumps({
-            **config, "components": {**config["components"], "evaluator": "measuring"}}),))
-        store.conn.commit()
+    with _run_with_evaluator(tmp_path, Measuring, n_gen=3) as store:
         result = analyze(store)
         red_gens, blue_gens = result.generations.red, result.generations.blue
         assert red_gens and blue_gens
@@ -486,5 +482,3 @@ def test_a_domain_measures_the_best_pair_of_each_generation(tmp_path):
         assert "Domain measures" in page.read_text()
         assert (tmp_path / "report" / "pair-measures.csv").read_text().count("\n") == 1 + 2 * len(
             expected["red_first_field"])
-    finally:
-        plugins.unregister_plugin("measuring-plugin")
